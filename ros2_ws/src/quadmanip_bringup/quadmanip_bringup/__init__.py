@@ -1,0 +1,1 @@
+"""quadmanip_bringup: composition of the bench (runner, graph launcher, recorder, metrics, plots)."""

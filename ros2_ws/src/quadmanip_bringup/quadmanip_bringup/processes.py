@@ -1,0 +1,151 @@
+"""Start installed node executables as separate processes, as ``ros2 run`` would.
+
+``ros2 run <pkg> <exe>`` resolves the package prefix through the ament index
+and runs ``<prefix>/lib/<pkg>/<exe>``; :func:`resolve_executable` does the
+same, so the graph launcher and the tests start exactly what a user starts.
+Each process logs to a file that is kept for failure reports.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import os
+import signal
+import subprocess
+import tempfile
+import time
+from typing import Mapping, Optional, Sequence
+
+
+class ExecutableNotFound(RuntimeError):
+    """The package or its executable is not installed where ``ros2 run`` looks."""
+
+
+def resolve_executable(package: str, executable: str) -> str:
+    """Path of ``executable`` of ``package``: ament index prefix + ``lib/<pkg>/<exe>``."""
+    from ament_index_python.packages import PackageNotFoundError, get_package_prefix
+
+    try:
+        prefix = get_package_prefix(package)
+    except (PackageNotFoundError, OSError) as error:
+        raise ExecutableNotFound(
+            f"package '{package}' is not in the ament index ({error}); "
+            "build the workspace and source scripts/env.sh") from error
+    path = os.path.join(prefix, "lib", package, executable)
+    if not (os.path.isfile(path) and os.access(path, os.X_OK)):
+        raise ExecutableNotFound(f"no executable '{executable}' in package '{package}' (looked for {path})")
+    return path
+
+
+def ros_environment(domain_id: int, extra: Optional[Mapping[str, str]] = None) -> dict:
+    """This process's environment, confined to ``domain_id`` and localhost discovery."""
+    env = dict(os.environ)
+    env["ROS_DOMAIN_ID"] = str(domain_id)
+    env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+    env.pop("ROS_LOCALHOST_ONLY", None)  # deprecated in Jazzy; the range above replaces it
+    env["PYTHONUNBUFFERED"] = "1"
+    if extra:
+        env.update(extra)
+    return env
+
+
+@dataclasses.dataclass
+class NodeProcess:
+    """One started node executable, its log file, and how to stop it."""
+
+    package: str
+    executable: str
+    popen: subprocess.Popen
+    log_path: str
+
+    @property
+    def name(self) -> str:
+        return f"{self.package}/{self.executable}"
+
+    def alive(self) -> bool:
+        return self.popen.poll() is None
+
+    def returncode(self) -> Optional[int]:
+        return self.popen.poll()
+
+    def log_text(self, tail_lines: int = 60) -> str:
+        try:
+            with open(self.log_path, encoding="utf-8", errors="replace") as stream:
+                lines = stream.readlines()
+        except OSError:
+            return "(no log)"
+        return "".join(lines[-tail_lines:])
+
+    def stop(self, timeout_s: float = 10.0) -> Optional[int]:
+        """SIGINT (what Ctrl-C and ``ros2 launch`` send), then SIGKILL after ``timeout_s``."""
+        if self.alive():
+            self.popen.send_signal(signal.SIGINT)
+            try:
+                self.popen.wait(timeout=timeout_s)
+            except subprocess.TimeoutExpired:
+                self.popen.kill()
+                self.popen.wait(timeout=5.0)
+        return self.popen.returncode
+
+    def kill(self) -> None:
+        if self.alive():
+            self.popen.kill()
+            self.popen.wait(timeout=5.0)
+
+
+def start_node(package: str, executable: str, domain_id: int, *,
+               arguments: Sequence[str] = (), parameters: Optional[Mapping[str, object]] = None,
+               log_dir: Optional[str] = None, env: Optional[Mapping[str, str]] = None) -> NodeProcess:
+    """Start ``package``'s ``executable`` in ``domain_id``.
+
+    ``parameters`` become ``--ros-args -p name:=value`` pairs (values written
+    as YAML literals, the way ``ros2 run`` users type them).
+    """
+    path = resolve_executable(package, executable)
+    command = [path, *arguments]
+    if parameters:
+        command.append("--ros-args")
+        for key, value in parameters.items():
+            command += ["-p", f"{key}:={_parameter_literal(value)}"]
+    log_dir = log_dir or tempfile.mkdtemp(prefix="quadmanip-logs-")
+    os.makedirs(log_dir, exist_ok=True)
+    log_path = os.path.join(log_dir, f"{executable}.log")
+    log = open(log_path, "w", encoding="utf-8")  # the child keeps its own copy of the descriptor
+    try:
+        popen = subprocess.Popen(command, stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
+                                 env=ros_environment(domain_id, env), start_new_session=True)
+    finally:
+        log.close()
+    return NodeProcess(package, executable, popen, log_path)
+
+
+def _parameter_literal(value: object) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, (list, tuple)):
+        return "[" + ",".join(_parameter_literal(v) for v in value) + "]"
+    if isinstance(value, float):
+        return repr(value)
+    return str(value)
+
+
+def wait_for_nodes(graph_node, names: Sequence[str], timeout_s: float = 20.0,
+                   processes: Sequence[NodeProcess] = ()) -> None:
+    """Wait until every node name in ``names`` is visible in ``graph_node``'s graph.
+
+    Raises RuntimeError naming what is missing, or the process that died, with its log.
+    """
+    deadline = time.monotonic() + timeout_s
+    missing = list(names)
+    while time.monotonic() < deadline:
+        for process in processes:
+            if not process.alive():
+                raise RuntimeError(f"{process.name} exited with code {process.returncode()} while starting; "
+                                   f"log {process.log_path}:\n{process.log_text()}")
+        present = {name for name, _namespace in graph_node.get_node_names_and_namespaces()}
+        missing = [name for name in names if name not in present]
+        if not missing:
+            return
+        time.sleep(0.05)
+    logs = "".join(f"\n--- {p.name} ({p.log_path}):\n{p.log_text()}" for p in processes)
+    raise RuntimeError(f"node(s) {missing} did not appear in the ROS graph within {timeout_s} s{logs}")

@@ -1,0 +1,27 @@
+import glob
+
+from setuptools import find_packages, setup
+
+package_name = "quadmanip_control"
+
+setup(
+    name=package_name,
+    version="0.1.0",
+    packages=find_packages(exclude=["test"]),
+    data_files=[
+        ("share/ament_index/resource_index/packages", ["resource/" + package_name]),
+        ("share/" + package_name, ["package.xml"]),
+        ("share/" + package_name + "/config", glob.glob("config/*.yaml")),
+        ("share/" + package_name + "/config/scenarios", glob.glob("config/scenarios/*.yaml")),
+    ],
+    install_requires=["setuptools"],
+    zip_safe=True,
+    maintainer="quadmanip maintainers",
+    maintainer_email="maintainers@quadmanip.org",
+    description="The paper's controllers (FBL, DFLC, FMRLC), fuzzy engine, mixer, quintic trajectories and the trajectory node.",
+    license="Apache-2.0",
+    entry_points={
+        "console_scripts": [
+        ],
+    },
+)

@@ -1,0 +1,19 @@
+cmake_minimum_required(VERSION 3.22)
+project(quadmanip_msgs)
+
+find_package(ament_cmake REQUIRED)
+find_package(rosidl_default_generators REQUIRED)
+find_package(std_msgs REQUIRED)
+
+rosidl_generate_interfaces(${PROJECT_NAME}
+  "msg/ActuatorCommand.msg"
+  "msg/ControllerStatus.msg"
+  "msg/PayloadEvent.msg"
+  "msg/ScenarioStatus.msg"
+  "msg/Setpoint.msg"
+  "msg/State.msg"
+  DEPENDENCIES std_msgs
+)
+
+ament_export_dependencies(rosidl_default_runtime)
+ament_package()

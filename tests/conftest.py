@@ -1,0 +1,118 @@
+"""Shared test harness.
+
+``ros`` gives a test its own ROS domain (``ROS_DOMAIN_ID`` plus
+localhost-only discovery), an rclpy context in that domain, and helpers to
+create nodes, spin, and start installed node executables the way
+``ros2 run`` resolves them. Everything it started is torn down afterwards;
+the logs of started processes are printed when the test failed.
+"""
+
+from __future__ import annotations
+
+import itertools
+import os
+import time
+from typing import Callable, List
+
+import pytest
+
+_domain_counter = itertools.count()
+
+
+def allocate_domain_id() -> int:
+    """A domain in 1..100 unlikely to be shared with another run on this machine."""
+    return 1 + (os.getpid() * 7 + next(_domain_counter)) % 100
+
+
+@pytest.hookimpl(hookwrapper=True, tryfirst=True)
+def pytest_runtest_makereport(item, call):
+    outcome = yield
+    report = outcome.get_result()
+    setattr(item, f"report_{report.when}", report)
+
+
+class RosTestGraph:
+    """One test's ROS world: a domain, a context, nodes, an executor, child processes."""
+
+    def __init__(self, domain_id: int):
+        import rclpy
+        from rclpy.executors import SingleThreadedExecutor
+
+        self.domain_id = domain_id
+        self.context = rclpy.Context()
+        rclpy.init(context=self.context, domain_id=domain_id)
+        self.executor = SingleThreadedExecutor(context=self.context)
+        self.nodes: List = []
+        self.processes: List = []
+
+    def other_domain_id(self) -> int:
+        """A second domain, different from this test's."""
+        domain = allocate_domain_id()
+        while domain == self.domain_id:
+            domain = allocate_domain_id()
+        return domain
+
+    def node(self, name: str, **kwargs):
+        import rclpy
+
+        node = rclpy.create_node(name, context=self.context, **kwargs)
+        self.nodes.append(node)
+        self.executor.add_node(node)
+        return node
+
+    def spin_for(self, seconds: float) -> None:
+        deadline = time.monotonic() + seconds
+        while time.monotonic() < deadline:
+            self.executor.spin_once(timeout_sec=0.01)
+
+    def spin_until(self, condition: Callable[[], bool], timeout_s: float = 10.0, what: str = "condition") -> None:
+        deadline = time.monotonic() + timeout_s
+        while not condition():
+            if time.monotonic() > deadline:
+                raise AssertionError(f"timed out after {timeout_s} s waiting for {what}{self._process_report()}")
+            for process in self.processes:
+                if not process.alive():
+                    raise AssertionError(f"{process.name} died (exit {process.returncode()}) while waiting for "
+                                         f"{what}{self._process_report()}")
+            self.executor.spin_once(timeout_sec=0.01)
+
+    def start(self, package: str, executable: str, **kwargs):
+        from quadmanip_bringup.processes import start_node
+
+        process = start_node(package, executable, self.domain_id, **kwargs)
+        self.processes.append(process)
+        return process
+
+    def wait_for_nodes(self, *names: str, timeout_s: float = 20.0) -> None:
+        from quadmanip_bringup.processes import wait_for_nodes
+
+        probe = self.nodes[0] if self.nodes else self.node("graph_probe")
+        wait_for_nodes(probe, names, timeout_s=timeout_s, processes=self.processes)
+
+    def _process_report(self) -> str:
+        return "".join(f"\n--- log of {p.name} ({p.log_path}):\n{p.log_text()}" for p in self.processes)
+
+    def close(self) -> None:
+        for process in self.processes:
+            process.stop()
+        self.executor.shutdown(timeout_sec=1.0)
+        for node in self.nodes:
+            node.destroy_node()
+        if self.context.ok():
+            self.context.shutdown()
+
+
+@pytest.fixture
+def ros(request, monkeypatch):
+    domain_id = allocate_domain_id()
+    monkeypatch.setenv("ROS_DOMAIN_ID", str(domain_id))
+    monkeypatch.setenv("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    graph = RosTestGraph(domain_id)
+    try:
+        yield graph
+    finally:
+        failed = any(getattr(request.node, f"report_{when}", None) is not None
+                     and getattr(request.node, f"report_{when}").failed for when in ("setup", "call"))
+        if failed and graph.processes:
+            print(graph._process_report())
+        graph.close()
