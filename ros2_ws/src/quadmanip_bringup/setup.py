@@ -21,6 +21,8 @@ setup(
     license="Apache-2.0",
     entry_points={
         "console_scripts": [
+            "recorder = quadmanip_bringup.recorder_node:main",
+            "quadmanip = quadmanip_bringup.cli:main",
         ],
     },
 )

@@ -1,0 +1,40 @@
+"""Message definitions for rosbag2 files, from the installed interface packages.
+
+rosbags needs each custom type's ``.msg`` text to register it; the installed
+``share/quadmanip_msgs/msg/*.msg`` files are that text, so the bag carries
+exactly the definitions the nodes were built with.
+"""
+
+from __future__ import annotations
+
+import glob
+import os
+
+from rosbags.typesys import Stores, get_typestore, get_types_from_msg
+
+# The graph's default topics and their types (relative names resolve in the graph's namespace).
+GRAPH_TOPICS = {
+    "/clock": "rosgraph_msgs/msg/Clock",
+    "state": "quadmanip_msgs/msg/State",
+    "command": "quadmanip_msgs/msg/ActuatorCommand",
+    "setpoint": "quadmanip_msgs/msg/Setpoint",
+    "payload_event": "quadmanip_msgs/msg/PayloadEvent",
+    "controller_status": "quadmanip_msgs/msg/ControllerStatus",
+    "scenario_status": "quadmanip_msgs/msg/ScenarioStatus",
+    "odom": "nav_msgs/msg/Odometry",
+    "joint_states": "sensor_msgs/msg/JointState",
+}
+
+
+def quadmanip_typestore():
+    """A Jazzy typestore with every quadmanip_msgs type registered from its installed .msg file."""
+    from ament_index_python.packages import get_package_share_directory
+
+    typestore = get_typestore(Stores.ROS2_JAZZY)
+    types = {}
+    for path in sorted(glob.glob(os.path.join(get_package_share_directory("quadmanip_msgs"), "msg", "*.msg"))):
+        name = f"quadmanip_msgs/msg/{os.path.splitext(os.path.basename(path))[0]}"
+        with open(path, encoding="utf-8") as stream:
+            types.update(get_types_from_msg(stream.read(), name))
+    typestore.register(types)
+    return typestore

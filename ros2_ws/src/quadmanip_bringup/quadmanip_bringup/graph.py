@@ -1,0 +1,181 @@
+"""Run a scenario through the ROS graph: simulator, trajectory, a controller and the recorder
+as separate processes (resolved as ``ros2 run`` would), in a fresh ROS domain.
+
+The launcher watches ``scenario_status`` for the end and ``/clock`` for
+progress; it fails, naming the node, when a process dies or the run stalls.
+Processes are stopped in data-flow order (simulator first, recorder last,
+so the recorder drains everything that was published).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import os
+import random
+import time
+from typing import Callable, Dict, List, Optional
+
+from quadmanip_bringup.processes import NodeProcess, start_node, wait_for_nodes
+
+CONTROLLER_EXECUTABLES = {"fbl": "fbl_controller", "dflc": "dflc_controller", "fmrlc": "fmrlc_controller"}
+MODES = ("lockstep", "realtime")
+
+
+class GraphRunError(RuntimeError):
+    """The graph run failed; ``node`` names the culprit when one is known."""
+
+    def __init__(self, message: str, node: Optional[str] = None):
+        super().__init__(message)
+        self.node = node
+
+
+@dataclasses.dataclass
+class GraphRunConfig:
+    scenario: str  # name or path
+    controller: str  # fbl | dflc | fmrlc
+    out_dir: str
+    mode: str = "lockstep"
+    publish_rate_hz: float = 500.0
+    duration_s: Optional[float] = None  # stop earlier than the scenario's end (None: at its end)
+    stall_timeout_s: float = 30.0  # wall s without sim-time progress before the run is declared stalled
+    startup_timeout_s: float = 30.0
+    domain_id: Optional[int] = None  # None: a random free-looking domain in 1..100
+    controller_executable: Optional[str] = None  # override (tests use it to start a missing one)
+    extra_parameters: Dict[str, Dict[str, object]] = dataclasses.field(default_factory=dict)  # per executable
+
+
+@dataclasses.dataclass
+class GraphRunOutcome:
+    bag_dir: str
+    log_dir: str
+    sim_time_s: float
+    wall_time_s: float
+    published: Dict[str, int]
+    recorded: Dict[str, int]
+
+
+def _read_counts(path: str, key: str) -> Dict[str, int]:
+    try:
+        with open(path, encoding="utf-8") as stream:
+            return dict(json.load(stream)[key])
+    except (OSError, ValueError, KeyError):
+        return {}
+
+
+def run_graph(config: GraphRunConfig, progress: Optional[Callable[[float, float], None]] = None) -> GraphRunOutcome:
+    """Run the graph to the scenario's end (or ``duration_s``); returns where the bag and logs are."""
+    import rclpy
+    from quadmanip_msgs.msg import ScenarioStatus
+    from rclpy.qos import QoSDurabilityPolicy, QoSProfile, QoSReliabilityPolicy
+    from rosgraph_msgs.msg import Clock
+
+    if config.mode not in MODES:
+        raise ValueError(f"mode: must be one of {list(MODES)}, got {config.mode!r}")
+    executable = config.controller_executable or CONTROLLER_EXECUTABLES.get(config.controller)
+    if executable is None:
+        raise ValueError(f"controller: must be one of {sorted(CONTROLLER_EXECUTABLES)}, got {config.controller!r}")
+    domain_id = config.domain_id if config.domain_id is not None else random.randint(1, 100)
+    os.makedirs(config.out_dir, exist_ok=True)
+    bag_dir = os.path.join(config.out_dir, "bag")
+    log_dir = os.path.join(config.out_dir, "logs")
+    if os.path.exists(bag_dir):
+        raise ValueError(f"out_dir: {bag_dir} exists already; choose a new output directory")
+    os.makedirs(log_dir, exist_ok=True)
+
+    def stats(name: str) -> str:
+        return os.path.join(log_dir, f"{name}.stats.json")
+
+    def params(executable_name: str, base: Dict[str, object]) -> Dict[str, object]:
+        return {**base, **config.extra_parameters.get(executable_name, {})}
+
+    context = rclpy.Context()
+    rclpy.init(context=context, domain_id=domain_id)
+    monitor = rclpy.create_node("quadmanip_launcher", context=context)
+    executor = rclpy.executors.SingleThreadedExecutor(context=context)
+    executor.add_node(monitor)
+    latest = {"t": 0.0, "complete": False, "last_progress": time.monotonic()}
+
+    def on_clock(msg):
+        t = msg.clock.sec + msg.clock.nanosec * 1e-9
+        if t > latest["t"]:
+            latest["t"], latest["last_progress"] = t, time.monotonic()
+
+    def on_status(msg):
+        latest["complete"] = latest["complete"] or msg.complete
+
+    monitor.create_subscription(Clock, "/clock", on_clock, QoSProfile(depth=1, reliability=QoSReliabilityPolicy.BEST_EFFORT))
+    monitor.create_subscription(ScenarioStatus, "scenario_status", on_status, QoSProfile(
+        depth=1, reliability=QoSReliabilityPolicy.RELIABLE, durability=QoSDurabilityPolicy.TRANSIENT_LOCAL))
+
+    processes: List[NodeProcess] = []
+    wall_start = time.monotonic()
+
+    def start(package: str, exe: str, parameters: Dict[str, object]) -> NodeProcess:
+        process = start_node(package, exe, domain_id, parameters=params(exe, parameters), log_dir=log_dir)
+        processes.append(process)
+        return process
+
+    def check_alive() -> None:
+        for process in processes:
+            if not process.alive():
+                raise GraphRunError(f"node {process.name} died (exit code {process.returncode()}) at sim time "
+                                    f"{latest['t']:.3f} s; log {process.log_path}:\n{process.log_text(30)}",
+                                    node=process.name)
+
+    try:
+        sim_time_params = {"use_sim_time": True}
+        start("quadmanip_bringup", "recorder", {**sim_time_params, "output": bag_dir, "stats_file": stats("recorder")})
+        start("quadmanip_control", executable, {**sim_time_params, "period_s": 1.0 / config.publish_rate_hz,
+                                                "stats_file": stats(executable)})
+        start("quadmanip_control", "trajectory", {**sim_time_params, "scenario": config.scenario,
+                                                  "stats_file": stats("trajectory")})
+        try:
+            wait_for_nodes(monitor, ["recorder", f"{config.controller}_controller", "trajectory"],
+                           timeout_s=config.startup_timeout_s, processes=processes)
+        except RuntimeError as error:
+            dead = next((p.name for p in processes if not p.alive()), None)
+            raise GraphRunError(str(error), node=dead) from None
+        start("quadmanip_sim", "simulator", {"mode": config.mode, "publish_rate_hz": config.publish_rate_hz,
+                                             "stats_file": stats("simulator"), "wait_for_subscribers": 3,  # recorder, trajectory, controller
+                                             **_initial_state_parameters(config)})
+        latest["last_progress"] = time.monotonic()
+        while True:
+            executor.spin_once(timeout_sec=0.05)
+            check_alive()
+            if latest["complete"] or (config.duration_s is not None and latest["t"] >= config.duration_s):
+                break
+            if time.monotonic() - latest["last_progress"] > config.stall_timeout_s:
+                raise GraphRunError(f"run stalled: sim time stuck at {latest['t']:.3f} s for "
+                                    f"{config.stall_timeout_s} s with every node alive; logs in {log_dir}")
+            if progress is not None:
+                progress(latest["t"], time.monotonic() - wall_start)
+        wall_time = time.monotonic() - wall_start
+    finally:
+        for process in sorted(processes, key=_stop_rank):
+            process.stop(timeout_s=15.0)
+        executor.shutdown(timeout_sec=1.0)
+        monitor.destroy_node()
+        context.shutdown()
+
+    published: Dict[str, int] = {}
+    for name in ("simulator", "trajectory", executable):
+        published.update(_read_counts(stats(name), "published"))
+    return GraphRunOutcome(bag_dir=bag_dir, log_dir=log_dir, sim_time_s=latest["t"], wall_time_s=wall_time,
+                           published=published, recorded=_read_counts(stats("recorder"), "recorded"))
+
+
+def _stop_rank(process: NodeProcess) -> int:
+    """Data-flow order: the simulator first (nothing new is produced), the recorder last (it drains)."""
+    return {"simulator": 0, "trajectory": 1, "recorder": 3}.get(process.executable, 2)
+
+
+def _initial_state_parameters(config: GraphRunConfig) -> Dict[str, object]:
+    """The scenario's initial state as simulator parameters (the simulator does not read scenarios)."""
+    from quadmanip_control.scenario import load_scenario
+
+    initial = load_scenario(config.scenario).initial_state
+    return {"initial_position": list(initial.position), "initial_velocity": list(initial.velocity),
+            "initial_euler": list(initial.euler), "initial_euler_rates": list(initial.euler_rates),
+            "initial_joint_position": list(initial.joint_position),
+            "initial_joint_velocity": list(initial.joint_velocity)}

@@ -1,0 +1,85 @@
+"""Tracking metrics of a run, the content of ``metrics.json``.
+
+Computed from a :class:`TimeSeries` only, so the in-process runner and a
+recorded bag give the same numbers for the same states.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Dict, Optional
+
+import numpy as np
+
+from quadmanip_control.channels import SETPOINT_CHANNELS
+from quadmanip_control.scenario import Scenario
+
+from quadmanip_bringup.time_series import TimeSeries
+
+TILT_LIMIT_RAD = math.pi / 2  # |phi| or |theta| at or past 90 degrees: the vehicle is lost
+HOLD_WINDOW_S = 10.0  # the holding error is averaged over the last 10 s before the place (30-40 s in `payload`)
+
+
+def first_divergence(series: TimeSeries) -> Optional[float]:
+    """Sim time of the first state that is non-finite or tipped past 90 degrees, None if none is."""
+    if not len(series):
+        return None
+    values = np.column_stack([series.position, series.velocity, series.euler, series.joint_position])
+    bad = ~np.all(np.isfinite(values), axis=1)
+    with np.errstate(invalid="ignore"):
+        bad |= np.any(np.abs(series.euler[:, :2]) >= TILT_LIMIT_RAD, axis=1)
+    index = np.flatnonzero(bad)
+    return float(series.t[index[0]]) if index.size else None
+
+
+def hold_window(scenario: Scenario):
+    """(start, end) s of the holding window: the last HOLD_WINDOW_S before the first place, after its pick."""
+    picks = [e.time_s for e in scenario.events if e.kind == "pick"]
+    places = [e.time_s for e in scenario.events if e.kind == "place"]
+    if not picks or not places:
+        return None
+    end = places[0]
+    return max(picks[0], end - HOLD_WINDOW_S), end
+
+
+def channel_metrics(series: TimeSeries, scenario: Scenario, duration_s: Optional[float] = None) -> Dict[str, dict]:
+    duration_s = scenario.duration_s if duration_s is None else duration_s
+    within = series.t <= duration_s + 1e-9
+    t = series.t[within]
+    error = series.tracking_error()[within]
+    window = hold_window(scenario)
+    result = {}
+    for index, channel in enumerate(SETPOINT_CHANNELS):
+        e = error[:, index]
+        finite = np.isfinite(e)
+        entry = {
+            "rms": float(np.sqrt(np.mean(e[finite] ** 2))) if finite.any() else None,
+            "max_abs": float(np.max(np.abs(e[finite]))) if finite.any() else None,
+            "final_abs": float(abs(e[-1])) if len(e) and finite[-1] else None,
+            "hold_mean": None,
+        }
+        if window is not None:
+            in_window = (t >= window[0]) & (t < window[1]) & finite
+            if in_window.any():
+                entry["hold_mean"] = float(np.mean(e[in_window]))
+        result[channel] = entry
+    return result
+
+
+def run_metrics(series: TimeSeries, scenario: Scenario, controller: str, mode: str, wall_time_s: float,
+                messages: Optional[Dict[str, dict]] = None, duration_s: Optional[float] = None) -> dict:
+    """The metrics.json document (keys are a contract: see issue 8 / README)."""
+    sim_time = float(min(series.t[-1], scenario.duration_s if duration_s is None else duration_s)) if len(series) else 0.0
+    diverged_at = first_divergence(series)
+    return {
+        "scenario": scenario.name,
+        "controller": controller,
+        "mode": mode,
+        "sim_time_s": sim_time,
+        "wall_time_s": float(wall_time_s),
+        "real_time_factor": float(sim_time / wall_time_s) if wall_time_s > 0 else None,
+        "stable": diverged_at is None,
+        "diverged_at_s": diverged_at,
+        "channels": channel_metrics(series, scenario, duration_s),
+        "messages": messages or {},
+    }

@@ -1,0 +1,103 @@
+"""PNG plots of runs: the paper's X, psi, theta2 panels (Figs. 7-8), every channel,
+the actuators and the tracking errors. Several runs overlay, as in the paper."""
+
+from __future__ import annotations
+
+import os
+from typing import Dict, List, Sequence
+
+import matplotlib
+
+matplotlib.use("Agg")  # files only, no display
+import matplotlib.pyplot as plt  # noqa: E402
+
+from quadmanip_control.channels import SETPOINT_CHANNELS  # noqa: E402
+
+from quadmanip_bringup.time_series import TimeSeries  # noqa: E402
+
+UNITS = {"X": "m", "Y": "m", "Z": "m", "psi": "rad", "theta1": "rad", "theta2": "rad"}
+LABELS = {"X": "X", "Y": "Y", "Z": "Z", "psi": "ψ", "theta1": "θ1", "theta2": "θ2"}
+PAPER_CHANNELS = ("X", "psi", "theta2")  # what Figs. 7 and 8 show
+
+
+def _mark_events(axis, events: Sequence[float]) -> None:
+    for t in events:
+        axis.axvline(t, color="0.6", linestyle=":", linewidth=1)
+
+
+def plot_channels(runs: Dict[str, TimeSeries], path: str, channels: Sequence[str] = PAPER_CHANNELS,
+                  title: str = "", events: Sequence[float] = ()) -> str:
+    """Reference and actual of ``channels`` for each run (label -> series), one panel per channel."""
+    figure, axes = plt.subplots(len(channels), 1, figsize=(8, 2.4 * len(channels)), sharex=True, squeeze=False)
+    for axis, channel in zip(axes[:, 0], channels):
+        index = SETPOINT_CHANNELS.index(channel)
+        reference_drawn = False
+        for label, series in runs.items():
+            if not reference_drawn:
+                axis.plot(series.t, series.reference_position[:, index], "k--", linewidth=1.2, label="reference")
+                reference_drawn = True
+            axis.plot(series.t, series.tracked()[:, index], linewidth=1.1, label=label)
+        _mark_events(axis, events)
+        axis.set_ylabel(f"{LABELS[channel]} [{UNITS[channel]}]")
+        axis.grid(True, alpha=0.3)
+    axes[0, 0].legend(loc="best", fontsize=8)
+    axes[-1, 0].set_xlabel("sim time [s]")
+    if title:
+        figure.suptitle(title)
+    figure.tight_layout()
+    figure.savefig(path, dpi=110)
+    plt.close(figure)
+    return path
+
+
+def plot_errors(runs: Dict[str, TimeSeries], path: str, title: str = "", events: Sequence[float] = ()) -> str:
+    figure, axes = plt.subplots(3, 2, figsize=(11, 7), sharex=True)
+    for axis, (index, channel) in zip(axes.flat, enumerate(SETPOINT_CHANNELS)):
+        for label, series in runs.items():
+            axis.plot(series.t, series.tracking_error()[:, index], linewidth=1, label=label)
+        _mark_events(axis, events)
+        axis.set_ylabel(f"error {LABELS[channel]} [{UNITS[channel]}]")
+        axis.grid(True, alpha=0.3)
+    axes[0, 0].legend(loc="best", fontsize=8)
+    for axis in axes[-1]:
+        axis.set_xlabel("sim time [s]")
+    if title:
+        figure.suptitle(title)
+    figure.tight_layout()
+    figure.savefig(path, dpi=110)
+    plt.close(figure)
+    return path
+
+
+def plot_actuators(series: TimeSeries, path: str, title: str = "", events: Sequence[float] = ()) -> str:
+    figure, (rotors, joints) = plt.subplots(2, 1, figsize=(8, 5.5), sharex=True)
+    for j in range(4):
+        rotors.plot(series.t, series.rotor_speeds[:, j], linewidth=0.9, label=f"Ω{j + 1}")
+    rotors.set_ylabel("applied rotor speed [rad/s]")
+    for j in range(2):
+        joints.plot(series.t, series.joint_torques[:, j], linewidth=0.9, label=f"T_m{j + 1}")
+    joints.set_ylabel("applied joint torque [N m]")
+    joints.set_xlabel("sim time [s]")
+    for axis in (rotors, joints):
+        _mark_events(axis, events)
+        axis.grid(True, alpha=0.3)
+        axis.legend(loc="best", fontsize=8, ncol=4)
+    if title:
+        figure.suptitle(title)
+    figure.tight_layout()
+    figure.savefig(path, dpi=110)
+    plt.close(figure)
+    return path
+
+
+def write_run_plots(series: TimeSeries, out_dir: str, label: str, title: str,
+                    events: Sequence[float] = ()) -> List[str]:
+    """The four plots of one run, into ``out_dir``."""
+    os.makedirs(out_dir, exist_ok=True)
+    runs = {label: series}
+    return [
+        plot_channels(runs, os.path.join(out_dir, "paper_channels.png"), PAPER_CHANNELS, title, events),
+        plot_channels(runs, os.path.join(out_dir, "all_channels.png"), SETPOINT_CHANNELS, title, events),
+        plot_actuators(series, os.path.join(out_dir, "actuators.png"), title, events),
+        plot_errors(runs, os.path.join(out_dir, "tracking_errors.png"), title, events),
+    ]

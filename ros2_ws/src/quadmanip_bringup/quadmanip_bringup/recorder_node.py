@@ -1,0 +1,111 @@
+"""The recorder node: writes the graph's topics to a rosbag2 bag (MCAP storage).
+
+Subscriptions are ``raw=True``: the serialized CDR bytes go to the bag
+without being deserialized. Reliable QoS with a deep queue, so a lockstep run
+loses nothing. Timestamps are the node's clock (sim time when
+``use_sim_time`` is set, as the launcher does). The bag is finalised on
+SIGINT and SIGTERM after draining what is still queued (until nothing has
+arrived for ``DRAIN_QUIET_S``), and per-topic counts are logged (and written
+to ``stats_file`` when given).
+"""
+
+from __future__ import annotations
+
+import importlib
+import json
+import sys
+import time
+
+import rclpy
+from rcl_interfaces.msg import ParameterDescriptor
+from rclpy.node import Node
+from rclpy.signals import SignalHandlerOptions
+from rclpy.qos import QoSDurabilityPolicy, QoSProfile, QoSReliabilityPolicy
+from rosbags.rosbag2 import StoragePlugin, Writer
+
+from quadmanip_control.node_runtime import spin_until_signalled
+
+from quadmanip_bringup.bag_types import GRAPH_TOPICS, quadmanip_typestore
+
+RECORD_QOS = QoSProfile(depth=1000, reliability=QoSReliabilityPolicy.RELIABLE,
+                        durability=QoSDurabilityPolicy.VOLATILE)
+LATCHED_QOS = QoSProfile(depth=50, reliability=QoSReliabilityPolicy.RELIABLE,
+                         durability=QoSDurabilityPolicy.TRANSIENT_LOCAL)
+LATCHED_TOPICS = ("payload_event", "scenario_status")  # published transient-local by the trajectory node
+DRAIN_QUIET_S = 0.5  # s without a message that ends the drain after a stop signal
+
+
+def python_type(ros_type: str):
+    package, _msg, name = ros_type.split("/")
+    return getattr(importlib.import_module(f"{package}.msg"), name)
+
+
+class RecorderNode(Node):
+    def __init__(self):
+        super().__init__("recorder")
+        output = self.declare_parameter("output", "", ParameterDescriptor(
+            description="directory of the bag to write (must not exist yet)")).value
+        topics = self.declare_parameter("topics", list(GRAPH_TOPICS), ParameterDescriptor(
+            description=f"topics to record; known types: {sorted(GRAPH_TOPICS)}")).value
+        self.stats_file = self.declare_parameter("stats_file", "", ParameterDescriptor(
+            description="optional JSON file for the per-topic counts written at the end")).value
+        if not output:
+            raise ValueError("parameter output: the bag directory must be given")
+        unknown = [t for t in topics if t not in GRAPH_TOPICS]
+        if unknown:
+            raise ValueError(f"parameter topics: no known type for {unknown}; known: {sorted(GRAPH_TOPICS)}")
+        typestore = quadmanip_typestore()
+        self.writer = Writer(output, version=9, storage_plugin=StoragePlugin.MCAP)
+        self.writer.open()
+        self.counts = {}
+        self.last_write = time.monotonic()
+        for topic in topics:
+            ros_type = GRAPH_TOPICS[topic]
+            resolved = self.resolve_topic_name(topic)
+            connection = self.writer.add_connection(resolved, ros_type, typestore=typestore)
+            self.counts[resolved] = 0
+            qos = LATCHED_QOS if topic in LATCHED_TOPICS else RECORD_QOS
+            self.create_subscription(python_type(ros_type), topic,
+                                     lambda data, c=connection, t=resolved: self.write(c, t, data), qos, raw=True)
+        self.get_logger().info(f"recording {sorted(self.counts)} to {output}")
+
+    def write(self, connection, topic: str, data: bytes) -> None:
+        self.writer.write(connection, self.get_clock().now().nanoseconds, data)
+        self.counts[topic] += 1
+        self.last_write = time.monotonic()
+
+    def drain(self, executor) -> None:
+        """After a stop signal: keep writing until nothing has arrived for DRAIN_QUIET_S."""
+        self.last_write = time.monotonic()
+        while time.monotonic() - self.last_write < DRAIN_QUIET_S:
+            executor.spin_once(timeout_sec=0.05)
+
+    def close(self) -> None:
+        self.writer.close()
+        summary = ", ".join(f"{topic}={count}" for topic, count in sorted(self.counts.items()))
+        print(f"[recorder] bag closed; recorded {summary}", flush=True)
+        if self.stats_file:
+            with open(self.stats_file, "w", encoding="utf-8") as stream:
+                json.dump({"recorded": self.counts}, stream, indent=1)
+
+
+def main(args=None) -> None:
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)  # see spin_until_signalled
+    node = None
+    code = 0
+    try:
+        node = RecorderNode()
+        spin_until_signalled(node, drain=node.drain)
+    except ValueError as error:
+        print(f"recorder: configuration error: {error}", file=sys.stderr)
+        code = 2
+    finally:
+        if node is not None:
+            node.close()
+            node.destroy_node()
+        rclpy.try_shutdown()
+    sys.exit(code)
+
+
+if __name__ == "__main__":
+    main()

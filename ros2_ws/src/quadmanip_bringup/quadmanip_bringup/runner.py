@@ -1,0 +1,130 @@
+"""The in-process closed loop: plant core + controller core + scenario, no DDS.
+
+It follows the graph's lockstep cycle exactly (docs/ARCHITECTURE.md, "Time
+and stepping"): observe state k, sample the setpoint at t_k, let the
+controller answer, then let :class:`quadmanip_sim.simulation.Simulation`
+apply due payload events, the command, and integrate one period. The
+simulator node drives the same ``Simulation`` class, the trajectory node the
+same ``Scenario.reference`` and the controller nodes the same controller
+classes, so a lockstep graph run and this run give identical state sequences.
+It is what controller tests, sweeps and benchmarks use.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+from typing import Callable, List, Optional
+
+import numpy as np
+
+from quadmanip_control.interfaces import Controller, Measurement, Reference
+from quadmanip_control.scenario import Scenario
+from quadmanip_sim.params import PlantParams, load_plant_params
+from quadmanip_sim.plant import InitialState, Observation, Plant
+from quadmanip_sim.simulation import Simulation
+
+from quadmanip_bringup.conversions import scheduled_event_from_spec
+from quadmanip_bringup.metrics import TILT_LIMIT_RAD
+from quadmanip_bringup.time_series import TimeSeries
+
+DEFAULT_PERIOD_NS = 2_000_000  # 500 Hz, the simulator node's default publish period
+
+
+def measurement_from_observation(time_ns: int, observation: Observation) -> Measurement:
+    """What a controller sees of a state: the fields of ``quadmanip_msgs/State`` it may use."""
+    return Measurement(
+        t=time_ns / 1e9,
+        position=observation.position,
+        velocity=observation.velocity,
+        euler=observation.euler,
+        euler_rates=observation.euler_rates,
+        body_rates=observation.body_rates,
+        joint_position=observation.joint_position,
+        joint_velocity=observation.joint_velocity,
+    )
+
+
+def initial_state_from_scenario(scenario: Scenario) -> InitialState:
+    spec = scenario.initial_state
+    return InitialState(position=spec.position, velocity=spec.velocity, euler=spec.euler,
+                        euler_rates=spec.euler_rates, joint_position=spec.joint_position,
+                        joint_velocity=spec.joint_velocity)
+
+
+def is_diverged(observation: Observation) -> bool:
+    """The vehicle is lost: a non-finite state, or tipped past 90 degrees in roll or pitch.
+
+    None of the paper's laws can recover a quadrotor flipped beyond 90 degrees
+    (their attitude loops and eqs. (15)-(16) assume an upright vehicle), so
+    the run is over there. Same rule as :func:`metrics.first_divergence`.
+    """
+    values = (*observation.position, *observation.velocity, *observation.euler, *observation.joint_position)
+    if not all(math.isfinite(v) for v in values):
+        return True
+    phi, theta, _psi = observation.euler
+    return abs(phi) >= TILT_LIMIT_RAD or abs(theta) >= TILT_LIMIT_RAD
+
+
+@dataclasses.dataclass
+class RunResult:
+    scenario: str
+    controller: str
+    period_s: float
+    series: TimeSeries  # one row per state the controller answered
+    diverged_at_s: Optional[float]  # sim time of the first diverged state, None if it stayed stable
+    wall_time_s: float
+
+    @property
+    def stable(self) -> bool:
+        return self.diverged_at_s is None
+
+    @property
+    def sim_time_s(self) -> float:
+        return float(self.series.t[-1]) if len(self.series) else 0.0
+
+
+def run_in_process(scenario: Scenario, controller: Controller, *,
+                   plant_params: Optional[PlantParams] = None,
+                   period_ns: int = DEFAULT_PERIOD_NS,
+                   duration_s: Optional[float] = None,
+                   on_step: Optional[Callable[[int, float], None]] = None) -> RunResult:
+    """Fly ``scenario`` with ``controller`` for ``duration_s`` (default: the scenario's).
+
+    States k = 0 .. K are recorded, K = ceil(duration / period); each is
+    answered by the controller. The run ends early at the first diverged
+    state (see :func:`is_diverged`), which is recorded without a command.
+    """
+    if abs(controller.period_s - period_ns / 1e9) > 1e-12:
+        raise ValueError(f"controller period {controller.period_s} s differs from the simulator period "
+                         f"{period_ns / 1e9} s")
+    plant = Plant(plant_params or load_plant_params())
+    plant.reset(initial_state_from_scenario(scenario))
+    simulation = Simulation(plant, period_ns)
+    for event in scenario.events:
+        simulation.queue_event(scheduled_event_from_spec(event, period_ns))
+    controller.reset()
+
+    duration_s = scenario.duration_s if duration_s is None else duration_s
+    last_step = math.ceil(round(duration_s * 1e9) / period_ns)
+    series = TimeSeries(capacity=last_step + 1)
+    diverged_at: Optional[float] = None
+    wall_start = time.perf_counter()
+    while True:
+        step, time_ns, observation = simulation.observe()
+        t = time_ns / 1e9
+        reference: Reference = scenario.reference(t)
+        if is_diverged(observation):
+            series.append(step, t, observation, reference, None)
+            diverged_at = t
+            break
+        output = controller.update(measurement_from_observation(time_ns, observation), reference)
+        series.append(step, t, observation, reference, output)
+        if step >= last_step:
+            break
+        if on_step is not None:
+            on_step(step, t)
+        simulation.advance(output.rotor_speeds, output.joint_torques)
+    return RunResult(scenario.name, controller.name, period_ns / 1e9, series.trimmed(), diverged_at,
+                     time.perf_counter() - wall_start)

@@ -1,0 +1,205 @@
+"""The node shell every control law runs in (fbl_controller, dflc_controller, fmrlc_controller).
+
+In: ``state`` (quadmanip_msgs/State), ``setpoint`` (quadmanip_msgs/Setpoint).
+Out: ``command`` (quadmanip_msgs/ActuatorCommand) answering the state's step,
+``controller_status`` (quadmanip_msgs/ControllerStatus).
+
+The law runs once per step, when both the state and the setpoint of that
+step are in hand, so in lockstep the answer is a function of exactly those
+two messages. A re-sent state already answered gets the same command again
+(the law is not run twice). If the setpoint of a waiting state has not come
+within ``setpoint_timeout_s`` wall seconds, or a setpoint is invalid, the
+last valid setpoint is held, with a warning; before any valid setpoint the
+vehicle is held where it was first seen.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+from typing import Callable, Dict, Optional
+
+import rclpy
+from quadmanip_msgs.msg import ActuatorCommand, ControllerStatus, Setpoint, State
+from rcl_interfaces.msg import ParameterDescriptor
+from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
+from rclpy.signals import SignalHandlerOptions
+from rclpy.qos import QoSDurabilityPolicy, QoSProfile, QoSReliabilityPolicy
+
+from quadmanip_control.interfaces import Controller, ControlOutput, Measurement, Reference
+from quadmanip_control.node_runtime import PublishCounts, spin_until_signalled
+from quadmanip_control.vehicle_model import load_nominal_vehicle
+
+STREAM_QOS = QoSProfile(depth=100, reliability=QoSReliabilityPolicy.RELIABLE,
+                        durability=QoSDurabilityPolicy.VOLATILE)
+WARN_THROTTLE_S = 1.0
+_MEASURED_FIELDS = ("position", "velocity", "euler", "euler_rates", "body_rates", "joint_position", "joint_velocity")
+_SETPOINT_FIELDS = ("position", "velocity", "acceleration", "jerk", "snap")
+
+# A factory builds the law from (config path or None, NominalVehicle, period_s).
+ControllerFactory = Callable[[Optional[str], object, float], Controller]
+
+
+def time_of(stamp) -> float:
+    """Sim time of a stamp, computed exactly as the simulator and the runner do: ns / 1e9."""
+    return (stamp.sec * 1_000_000_000 + stamp.nanosec) / 1e9
+
+
+def measurement_from_state(msg: State) -> Measurement:
+    return Measurement(t=time_of(msg.header.stamp), **{f: tuple(getattr(msg, f)) for f in _MEASURED_FIELDS})
+
+
+def state_problem(msg: State) -> Optional[str]:
+    for field in _MEASURED_FIELDS:
+        values = getattr(msg, field)
+        if not all(math.isfinite(v) for v in values):
+            return f"state field {field} is not finite: {list(values)}"
+    return None
+
+
+def reference_from_setpoint(msg: Setpoint) -> Reference:
+    return Reference(**{f: tuple(getattr(msg, f)) for f in _SETPOINT_FIELDS})
+
+
+def setpoint_problem(msg: Setpoint) -> Optional[str]:
+    for field in _SETPOINT_FIELDS:
+        values = getattr(msg, field)
+        if len(values) != 6 or not all(math.isfinite(v) for v in values):
+            return f"setpoint field {field} must be 6 finite numbers, got {list(values)}"
+    return None
+
+
+def hold_reference(measurement: Measurement) -> Reference:
+    """Stay where the vehicle is: X Y Z psi theta1 theta2 at rest."""
+    position = (*measurement.position, measurement.euler[2], *measurement.joint_position)
+    zeros = (0.0,) * 6
+    return Reference(position, zeros, zeros, zeros, zeros)
+
+
+def status_message(header, step: int, controller: str, output: ControlOutput) -> ControllerStatus:
+    status = output.status
+    msg = ControllerStatus(header=header, step=step, controller=controller)
+    names = list(status.channels)
+    msg.channels = names
+    channels = [status.channels[name] for name in names]
+    msg.error = [c.error for c in channels]
+    msg.output = [c.output for c in channels]
+    msg.g_e = [c.g_e for c in channels]
+    msg.g_c = [c.g_c for c in channels]
+    msg.reference_model_output = [c.reference_model_output for c in channels]
+    msg.y_e = [c.y_e for c in channels]
+    msg.p = [c.p for c in channels]
+    msg.requested_wrench = [float(v) for v in status.requested_wrench]
+    msg.achieved_wrench = [float(v) for v in status.achieved_wrench]
+    msg.mixer_saturated = bool(status.mixer_saturated)
+    msg.mixer_action = status.mixer_action
+    return msg
+
+
+class ControllerNode(Node):
+    def __init__(self, law_name: str, factory: ControllerFactory):
+        super().__init__(f"{law_name}_controller")
+        config = self.declare_parameter("config", "", ParameterDescriptor(
+            description=f"path of the {law_name} gains YAML; empty = the installed config/{law_name}.yaml")).value
+        vehicle_config = self.declare_parameter("vehicle_config", "", ParameterDescriptor(
+            description="path of the nominal vehicle YAML; empty = the installed config/nominal_vehicle.yaml")).value
+        period_s = self.declare_parameter("period_s", 0.002, ParameterDescriptor(
+            description="control period, s: must equal the simulator's publish period")).value
+        self.setpoint_timeout_s = self.declare_parameter("setpoint_timeout_s", 1.0, ParameterDescriptor(
+            description="wall s a state waits for its setpoint before the last valid one is held")).value
+        self.stats_file = self.declare_parameter("stats_file", "", ParameterDescriptor(
+            description="optional JSON file for the per-topic publish counts written at shutdown")).value
+        self.published = PublishCounts()
+        self.controller = factory(config or None, load_nominal_vehicle(vehicle_config or None), period_s)
+        self.states: Dict[int, State] = {}
+        self.setpoints: Dict[int, Setpoint] = {}
+        self.last_answered: Optional[int] = None
+        self.last_command: Optional[ActuatorCommand] = None
+        self.held_reference: Optional[Reference] = None
+        self.steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self.state_arrival: Dict[int, int] = {}
+        self.command_pub = self.create_publisher(ActuatorCommand, "command", STREAM_QOS)
+        self.status_pub = self.create_publisher(ControllerStatus, "controller_status", STREAM_QOS)
+        self.create_subscription(State, "state", self.on_state, STREAM_QOS)
+        self.create_subscription(Setpoint, "setpoint", self.on_setpoint, STREAM_QOS)
+        self.create_timer(0.05, self.check_setpoint_timeout, clock=self.steady)
+        self.get_logger().info(f"{self.controller.name} controller up, period {period_s} s")
+
+    def on_state(self, msg: State) -> None:
+        if self.last_answered is not None and msg.step == 0 and self.last_answered > 0:
+            self.get_logger().info("simulator restarted at step 0: controller reset")
+            self.controller.reset()
+            self.last_answered, self.states, self.setpoints = None, {}, {}
+        if self.last_answered is not None and msg.step <= self.last_answered:
+            if msg.step == self.last_answered and self.last_command is not None:
+                self.published.publish(self.command_pub, self.last_command)  # a re-sent state: same answer
+            return
+        problem = state_problem(msg)
+        if problem:
+            self.get_logger().warning(f"ignored state {msg.step}: {problem}", throttle_duration_sec=WARN_THROTTLE_S)
+            return
+        self.states[msg.step] = msg
+        self.state_arrival[msg.step] = self.steady.now().nanoseconds
+        self.answer(msg.step)
+
+    def on_setpoint(self, msg: Setpoint) -> None:
+        problem = setpoint_problem(msg)
+        if problem:
+            self.get_logger().warning(f"invalid setpoint for step {msg.step}, holding the last valid one: "
+                                      f"{problem}", throttle_duration_sec=WARN_THROTTLE_S)
+            if msg.step in self.states:
+                self.answer(msg.step, use_held=True)
+            return
+        if self.last_answered is not None and msg.step <= self.last_answered:
+            return
+        self.setpoints[msg.step] = msg
+        self.answer(msg.step)
+
+    def check_setpoint_timeout(self) -> None:
+        now = self.steady.now().nanoseconds
+        for step in sorted(self.states):
+            if (now - self.state_arrival.get(step, now)) / 1e9 >= self.setpoint_timeout_s:
+                self.get_logger().warning(f"no setpoint for step {step} within {self.setpoint_timeout_s} s: "
+                                          "holding the last valid one", throttle_duration_sec=WARN_THROTTLE_S)
+                self.answer(step, use_held=True)
+
+    def answer(self, step: int, use_held: bool = False) -> None:
+        state = self.states.get(step)
+        setpoint = self.setpoints.get(step)
+        if state is None or (setpoint is None and not use_held):
+            return
+        measurement = measurement_from_state(state)
+        if setpoint is not None:
+            self.held_reference = reference_from_setpoint(setpoint)
+        elif self.held_reference is None:
+            self.held_reference = hold_reference(measurement)
+        output = self.controller.update(measurement, self.held_reference)
+        command = ActuatorCommand(header=state.header, step=step, controller=self.controller.name)
+        command.rotor_speeds = [float(v) for v in output.rotor_speeds]
+        command.joint_torques = [float(v) for v in output.joint_torques]
+        self.published.publish(self.command_pub, command)
+        self.published.publish(self.status_pub, status_message(state.header, step, self.controller.name, output))
+        self.last_answered, self.last_command = step, command
+        for buffer in (self.states, self.setpoints, self.state_arrival):
+            for old in [k for k in buffer if k <= step]:
+                del buffer[old]
+
+
+def run(law_name: str, factory: ControllerFactory, args=None) -> None:
+    """main() of a controller executable: init, construct, spin, shut down."""
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    node = None
+    code = 0
+    try:
+        node = ControllerNode(law_name, factory)
+        spin_until_signalled(node)
+    except ValueError as error:  # configuration errors of the law, the vehicle or a parameter
+        print(f"{law_name}_controller: configuration error: {error}", file=sys.stderr)
+        code = 2
+    finally:
+        if node is not None:
+            node.published.write(node.stats_file)
+            node.destroy_node()
+        rclpy.try_shutdown()
+    sys.exit(code)

@@ -1,0 +1,54 @@
+"""Runtime helpers every quadmanip node uses: clean stop on SIGINT/SIGTERM, publish counts.
+
+The same file is kept in quadmanip_control (node_runtime.py), because the plant
+and the controllers must not depend on each other; edit both together.
+"""
+
+from __future__ import annotations
+
+import collections
+import json
+import signal
+
+
+class PublishCounts:
+    """Per-topic counts of what a node published, written at shutdown for the run's metrics."""
+
+    def __init__(self):
+        self.counts = collections.Counter()
+
+    def publish(self, publisher, msg) -> None:
+        publisher.publish(msg)
+        self.counts[publisher.topic_name] += 1
+
+    def write(self, path: str) -> None:
+        if path:
+            with open(path, "w", encoding="utf-8") as stream:
+                json.dump({"published": dict(self.counts)}, stream, indent=1)
+
+
+def spin_until_signalled(node, drain=None) -> int:
+    """Spin ``node`` until SIGINT or SIGTERM; returns the signal number.
+
+    Requires ``rclpy.init(signal_handler_options=SignalHandlerOptions.NO)``:
+    the signal only sets a flag, so no callback is cut off half-way (a
+    message published but not counted, a bag half-written). ``drain``, if
+    given, is called with the executor after the signal, to handle what is
+    still queued.
+    """
+    from rclpy.executors import SingleThreadedExecutor
+
+    received = []
+    for signum in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(signum, lambda number, _frame: received.append(number))
+    executor = SingleThreadedExecutor(context=node.context)
+    executor.add_node(node)
+    try:
+        while not received:
+            executor.spin_once(timeout_sec=0.1)
+        if drain is not None:
+            drain(executor)
+    finally:
+        executor.remove_node(node)
+        executor.shutdown(timeout_sec=0.5)
+    return received[0]

@@ -1,0 +1,234 @@
+"""The plant: state, actuators with their limits, payload, time integration.
+
+``Plant`` holds q = (X, Y, Z, phi, theta, psi, theta1, theta2), its rate qd,
+the applied (clipped) actuator values and the payload. Actuators are held
+constant (zero-order hold) until the next ``apply_actuators``; ``advance``
+integrates in whole RK4 physics steps.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from typing import Optional, Sequence, Tuple
+
+import numpy as np
+
+from quadmanip_sim.dynamics import QuadManipulatorDynamics, body_rates
+from quadmanip_sim.integrator import rk4_step
+from quadmanip_sim.params import PlantParams
+from quadmanip_sim.payload import Payload
+
+
+class PlantInputError(ValueError):
+    """An actuator command, initial state or duration broke a rule (message names the field)."""
+
+
+class PayloadStateError(ValueError):
+    """A pick while holding a payload, or a place while empty."""
+
+
+class PlantDivergedError(RuntimeError):
+    """The state left the finite numbers (e.g. an unstable closed loop, or pitch at the +-pi/2 Euler singularity)."""
+
+
+def _vector(value, name: str, length: int) -> Tuple[float, ...]:
+    if isinstance(value, (str, bytes)) or not hasattr(value, "__len__") or len(value) != length:
+        raise PlantInputError(f"{name}: expected {length} numbers, got {value!r}")
+    try:
+        out = tuple(float(v) for v in value)
+    except (TypeError, ValueError):
+        raise PlantInputError(f"{name}: expected {length} numbers, got {value!r}") from None
+    for i, v in enumerate(out):
+        if not math.isfinite(v):
+            raise PlantInputError(f"{name}[{i}]: must be finite, got {v!r}")
+    return out
+
+
+@dataclasses.dataclass(frozen=True)
+class InitialState:
+    """Initial conditions; the defaults are the arm hanging at rest, body level at the origin."""
+
+    position: Sequence[float] = (0.0, 0.0, 0.0)  # X Y Z of the body centre, world, m
+    velocity: Sequence[float] = (0.0, 0.0, 0.0)  # world, m/s
+    euler: Sequence[float] = (0.0, 0.0, 0.0)  # phi theta psi (ZYX), rad
+    euler_rates: Sequence[float] = (0.0, 0.0, 0.0)  # rad/s
+    joint_position: Sequence[float] = (0.0, 0.0)  # theta1 theta2, rad
+    joint_velocity: Sequence[float] = (0.0, 0.0)  # rad/s
+
+    def __post_init__(self) -> None:
+        for field, length in (("position", 3), ("velocity", 3), ("euler", 3), ("euler_rates", 3),
+                              ("joint_position", 2), ("joint_velocity", 2)):
+            object.__setattr__(self, field, _vector(getattr(self, field), f"initial {field}", length))
+        if abs(math.cos(self.euler[1])) < 1e-6:
+            raise PlantInputError(f"initial euler[1]: pitch {self.euler[1]!r} is at the ZYX singularity +-pi/2")
+
+
+@dataclasses.dataclass(frozen=True)
+class Observation:
+    """What the simulator publishes of the plant (names as in quadmanip_msgs/State)."""
+
+    position: Tuple[float, float, float]  # body centre, world, m
+    velocity: Tuple[float, float, float]  # world, m/s
+    euler: Tuple[float, float, float]  # phi theta psi, rad
+    euler_rates: Tuple[float, float, float]  # rad/s
+    body_rates: Tuple[float, float, float]  # p q r, body axes, rad/s
+    joint_position: Tuple[float, float]  # theta1 theta2, rad
+    joint_velocity: Tuple[float, float]  # rad/s
+    rotor_speeds: Tuple[float, float, float, float]  # applied (clipped), rad/s
+    joint_torques: Tuple[float, float]  # applied (clipped), N m
+    payload_attached: bool
+    payload_mass: float  # kg, 0 when empty
+    arm_force: Tuple[float, float, float]  # F_mq, arm on quadrotor, world, N
+    arm_moment: Tuple[float, float, float]  # M_mq, arm on quadrotor about the body centre, body axes, N m
+    end_effector_position: Tuple[float, float, float]  # gripper point (0, 0, -L2) of frame 2, world, m
+
+
+class Plant:
+    def __init__(self, params: PlantParams, initial: Optional[InitialState] = None) -> None:
+        self.params = params
+        self.dynamics = QuadManipulatorDynamics(params)
+        self.physics_step = params.physics_step  # s
+        self.reset(initial)
+
+    # --- state -----------------------------------------------------------------
+    def reset(self, initial: Optional[InitialState] = None, payload: Optional[Payload] = None) -> None:
+        """Set the state (default: hanging arm at rest at the origin), rotors stopped, zero joint torques."""
+        initial = initial if initial is not None else InitialState()
+        self._x = np.array(initial.position + initial.euler + initial.joint_position
+                           + initial.velocity + initial.euler_rates + initial.joint_velocity, dtype=float)
+        self._rotor_speeds = (0.0, 0.0, 0.0, 0.0)
+        self._joint_torques = (0.0, 0.0)
+        self.dynamics.set_payload(payload)
+        self._qdd = None
+
+    @property
+    def q(self) -> np.ndarray:
+        return self._x[:8].copy()
+
+    @property
+    def qd(self) -> np.ndarray:
+        return self._x[8:].copy()
+
+    @property
+    def payload(self) -> Optional[Payload]:
+        return self.dynamics.payload
+
+    @property
+    def total_mass(self) -> float:
+        """Quadrotor, arm and payload, kg."""
+        return self.dynamics.total_mass
+
+    def hover_rotor_speed(self) -> float:
+        """Equal rotor speed whose total thrust holds the whole weight (incl. arm and payload), rad/s."""
+        return math.sqrt(self.total_mass * self.params.gravity / (4.0 * self.params.thrust_coefficient))
+
+    # --- actuators -----------------------------------------------------------------
+    def clip_actuators(self, rotor_speeds: Sequence[float],
+                       joint_torques: Sequence[float]) -> Tuple[Tuple[float, ...], Tuple[float, ...]]:
+        """Validate (lengths, finite) and clip to the configured ranges; changes nothing."""
+        omega = _vector(rotor_speeds, "rotor_speeds", 4)
+        torque = _vector(joint_torques, "joint_torques", 2)
+        low, high = self.params.rotor_speed_limits
+        omega = tuple(min(max(w, low), high) for w in omega)
+        torque = tuple(min(max(t, lim[0]), lim[1]) for t, lim in zip(torque, self.params.joint_torque_limits))
+        return omega, torque
+
+    def apply_actuators(self, rotor_speeds: Sequence[float],
+                        joint_torques: Sequence[float]) -> Tuple[Tuple[float, ...], Tuple[float, ...]]:
+        """Clip and hold the inputs until the next call; returns the applied values."""
+        self._rotor_speeds, self._joint_torques = self.clip_actuators(rotor_speeds, joint_torques)
+        self._qdd = None
+        return self._rotor_speeds, self._joint_torques
+
+    @property
+    def rotor_speeds(self) -> Tuple[float, ...]:
+        return self._rotor_speeds
+
+    @property
+    def joint_torques(self) -> Tuple[float, ...]:
+        return self._joint_torques
+
+    # --- time ------------------------------------------------------------------------
+    def _derivative(self, x: np.ndarray) -> np.ndarray:
+        xl = x.tolist()
+        out = np.empty(16)
+        out[:8] = x[8:]
+        out[8:] = self.dynamics.accelerations(xl[:8], xl[8:], self._rotor_speeds, self._joint_torques)
+        return out
+
+    def substeps(self, duration_s: float) -> int:
+        """Number of physics steps in duration_s; error unless it is a whole multiple (1e-9 relative)."""
+        if isinstance(duration_s, bool) or not isinstance(duration_s, (int, float)) \
+                or not math.isfinite(duration_s) or duration_s <= 0.0:
+            raise PlantInputError(f"duration_s: must be a finite number > 0 s, got {duration_s!r}")
+        n = round(duration_s / self.physics_step)
+        if n < 1 or abs(n * self.physics_step - duration_s) > 1e-9 * duration_s:
+            raise PlantInputError(f"duration_s: {duration_s!r} s is not a whole number of physics steps "
+                                  f"of {self.physics_step!r} s")
+        return n
+
+    def advance(self, duration_s: float) -> int:
+        """Integrate duration_s with the held actuators; returns the number of physics steps taken."""
+        n = self.substeps(duration_s)
+        x, h = self._x, self.physics_step
+        for _ in range(n):
+            x = rk4_step(self._derivative, x, h)
+        if not np.all(np.isfinite(x)):
+            raise PlantDivergedError(f"state not finite after {duration_s} s; last finite state q={self._x[:8].tolist()}")
+        self._x = x
+        self._qdd = None
+        return n
+
+    # --- payload --------------------------------------------------------------------------
+    def pick(self, payload: Payload) -> None:
+        """Grasp ``payload``: link 2's mass, centre of mass and inertia change at this instant.
+
+        Assumption: the object is grasped at rest relative to the gripper (it already
+        moves with it), so the generalised velocities qd are continuous across the event.
+        """
+        if not isinstance(payload, Payload):
+            raise PlantInputError(f"payload: expected a Payload, got {payload!r}")
+        if self.payload is not None:
+            raise PayloadStateError(f"pick: already holding a payload of {self.payload.mass} kg; place it first")
+        self.dynamics.set_payload(payload)
+        self._qdd = None
+
+    def place(self) -> Payload:
+        """Release the payload at rest relative to the gripper (qd continuous); returns it."""
+        payload = self.payload
+        if payload is None:
+            raise PayloadStateError("place: no payload is held")
+        self.dynamics.set_payload(None)
+        self._qdd = None
+        return payload
+
+    # --- outputs --------------------------------------------------------------------------
+    def accelerations(self) -> np.ndarray:
+        """qdd at the current state with the held actuators (cached until something changes)."""
+        if self._qdd is None:
+            self._qdd = self.dynamics.accelerations(self._x[:8], self._x[8:], self._rotor_speeds,
+                                                    self._joint_torques)
+        return self._qdd.copy()
+
+    def observation(self) -> Observation:
+        x = self._x.tolist()
+        q, qd = x[:8], x[8:]
+        force, moment = self.dynamics.interaction_wrench(q, qd, self.accelerations())
+        payload = self.payload
+        return Observation(
+            position=tuple(q[0:3]),
+            velocity=tuple(qd[0:3]),
+            euler=tuple(q[3:6]),
+            euler_rates=tuple(qd[3:6]),
+            body_rates=body_rates(q[3:6], qd[3:6]),
+            joint_position=tuple(q[6:8]),
+            joint_velocity=tuple(qd[6:8]),
+            rotor_speeds=self._rotor_speeds,
+            joint_torques=self._joint_torques,
+            payload_attached=payload is not None,
+            payload_mass=payload.mass if payload is not None else 0.0,
+            arm_force=tuple(force.tolist()),
+            arm_moment=tuple(moment.tolist()),
+            end_effector_position=tuple(self.dynamics.body_positions(q)["gripper"].tolist()),
+        )

@@ -1,0 +1,132 @@
+"""Lockstep stepping of the plant: the one time rule of the graph and the runner.
+
+docs/ARCHITECTURE.md, "Time and stepping": step k has sim time
+t_k_ns = k * period_ns (never accumulated). ``observe`` is step 1 of the cycle
+(state k); ``advance`` is step 4: apply every queued payload event with
+step <= k in order, clip and hold the command, integrate one period, k += 1.
+A payload event at time t_e applies at ``due_step(t_e) = ceil(t_e / period)``
+(1 ns tolerance), so State k_e still shows the state before it.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from typing import List, Optional, Sequence, Tuple
+
+from quadmanip_sim.payload import Payload
+from quadmanip_sim.plant import InitialState, Observation, Plant
+
+PICK = "pick"
+PLACE = "place"
+
+
+class SimulationError(ValueError):
+    """A period, event or schedule broke a rule (the message names it)."""
+
+
+def due_step(t_event_s: float, period_ns: int) -> int:
+    """First step k with k * period_ns >= t_event (ns), within 1 ns: ceil(t_e / period)."""
+    if isinstance(t_event_s, bool) or not isinstance(t_event_s, (int, float)) or not math.isfinite(t_event_s) \
+            or t_event_s < 0.0:
+        raise SimulationError(f"event time: must be a finite number >= 0 s, got {t_event_s!r}")
+    _check_period(period_ns)
+    return max(0, math.ceil((t_event_s * 1e9 - 1.0) / period_ns))
+
+
+def _check_period(period_ns: int) -> None:
+    if isinstance(period_ns, bool) or not isinstance(period_ns, int) or period_ns <= 0:
+        raise SimulationError(f"period_ns: must be an integer number of nanoseconds > 0, got {period_ns!r}")
+
+
+@dataclasses.dataclass(frozen=True)
+class ScheduledPayloadEvent:
+    step: int  # simulator step at which the event applies
+    kind: str  # 'pick' or 'place'
+    payload: Optional[Payload] = None  # the object picked; None for a place
+
+    def __post_init__(self) -> None:
+        if isinstance(self.step, bool) or not isinstance(self.step, int) or self.step < 0:
+            raise SimulationError(f"event step: must be an integer >= 0, got {self.step!r}")
+        if self.kind not in (PICK, PLACE):
+            raise SimulationError(f"event kind: must be 'pick' or 'place', got {self.kind!r}")
+        if self.kind == PICK and not isinstance(self.payload, Payload):
+            raise SimulationError(f"event payload: a pick needs a Payload, got {self.payload!r}")
+        if self.kind == PLACE and self.payload is not None:
+            raise SimulationError("event payload: a place takes no payload (it releases the one held)")
+
+
+class Simulation:
+    """A plant stepped at a fixed period of period_ns nanoseconds (default 500 Hz)."""
+
+    def __init__(self, plant: Plant, period_ns: int = 2_000_000) -> None:
+        _check_period(period_ns)
+        self.plant = plant
+        self.period_ns = period_ns
+        self.period_s = period_ns / 1e9
+        try:
+            self.substeps = plant.substeps(self.period_s)
+        except ValueError as error:
+            raise SimulationError(f"period_ns: {period_ns} ns is not a whole number of physics steps "
+                                  f"({plant.physics_step} s): {error}") from None
+        self._step = 0
+        self._queue: List[ScheduledPayloadEvent] = []
+
+    @property
+    def step(self) -> int:
+        return self._step
+
+    @property
+    def time_ns(self) -> int:
+        return self._step * self.period_ns
+
+    @property
+    def time_s(self) -> float:
+        return self.time_ns / 1e9
+
+    @property
+    def pending_events(self) -> Tuple[ScheduledPayloadEvent, ...]:
+        return tuple(self._queue)
+
+    def reset(self, initial: Optional[InitialState] = None, payload: Optional[Payload] = None) -> None:
+        """Back to step 0 with the given initial state (and payload); drops queued events."""
+        self.plant.reset(initial, payload)
+        self._step = 0
+        self._queue.clear()
+
+    def queue_event(self, event: ScheduledPayloadEvent) -> None:
+        """Queue a payload event; rejects a past step and a pick while holding / place while empty."""
+        if not isinstance(event, ScheduledPayloadEvent):
+            raise SimulationError(f"event: expected a ScheduledPayloadEvent, got {event!r}")
+        if event.step < self._step:
+            raise SimulationError(f"event step: {event.step} is in the past (current step {self._step})")
+        queue = sorted(self._queue + [event], key=lambda e: e.step)  # stable: same-step events keep their order
+        holding = self.plant.payload is not None
+        for e in queue:
+            if e.kind == PICK and holding:
+                raise SimulationError(f"event at step {event.step}: pick while already holding a payload "
+                                      f"(at step {e.step})")
+            if e.kind == PLACE and not holding:
+                raise SimulationError(f"event at step {event.step}: place while no payload is held (at step {e.step})")
+            holding = e.kind == PICK
+        self._queue = queue
+
+    def advance(self, rotor_speeds: Sequence[float], joint_torques: Sequence[float]) -> List[ScheduledPayloadEvent]:
+        """Apply due events, clip and hold the command, integrate one period, step += 1; returns the events applied."""
+        omega, torque = self.plant.clip_actuators(rotor_speeds, joint_torques)  # validate before changing anything
+        applied = []
+        while self._queue and self._queue[0].step <= self._step:
+            event = self._queue.pop(0)
+            if event.kind == PICK:
+                self.plant.pick(event.payload)
+            else:
+                self.plant.place()
+            applied.append(event)
+        self.plant.apply_actuators(omega, torque)
+        self.plant.advance(self.period_s)
+        self._step += 1
+        return applied
+
+    def observe(self) -> Tuple[int, int, Observation]:
+        """(step k, t_k in ns, State k)."""
+        return self._step, self.time_ns, self.plant.observation()

@@ -1,0 +1,216 @@
+"""The simulator node: owns sim time, integrates the truth model, publishes the state.
+
+Topics (relative, so a graph can live in a namespace):
+  out  /clock (rosgraph_msgs/Clock), state (quadmanip_msgs/State),
+       odom (nav_msgs/Odometry), joint_states (sensor_msgs/JointState)
+  in   command (quadmanip_msgs/ActuatorCommand), payload_event (quadmanip_msgs/PayloadEvent)
+Service: ~/reset (std_srvs/Trigger) back to the initial_* parameters, step 0.
+
+Modes: ``lockstep`` publishes state k and advances only when the command
+answering step k arrives (deterministic); ``realtime`` advances on a wall
+timer at rate x real_time_factor holding the latest command, and falls back
+to the declared failsafe when the command is older than
+``command_timeout_periods`` periods.
+"""
+
+from __future__ import annotations
+
+import sys
+
+import rclpy
+from quadmanip_msgs.msg import ActuatorCommand, PayloadEvent, State
+from nav_msgs.msg import Odometry
+from rclpy.clock import Clock as RosClock, ClockType
+from rclpy.node import Node
+from rclpy.signals import SignalHandlerOptions
+from rclpy.qos import QoSDurabilityPolicy, QoSHistoryPolicy, QoSProfile, QoSReliabilityPolicy
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import JointState
+from std_srvs.srv import Trigger
+
+from quadmanip_sim.command_check import ProblemThrottle, command_problem, payload_event_problem
+from quadmanip_sim.node_parameters import declare_simulator_parameters
+from quadmanip_sim.params import PlantParameterError, load_plant_params
+from quadmanip_sim.payload import Payload, PayloadError
+from quadmanip_sim.plant import Plant
+from quadmanip_sim.node_runtime import PublishCounts, spin_until_signalled
+from quadmanip_sim.simulation import ScheduledPayloadEvent, Simulation, SimulationError, due_step
+from quadmanip_sim.state_messages import clock_message, joint_state_message, odometry_message, state_message
+
+STREAM_QOS = QoSProfile(depth=100, reliability=QoSReliabilityPolicy.RELIABLE,
+                        history=QoSHistoryPolicy.KEEP_LAST, durability=QoSDurabilityPolicy.VOLATILE)
+EVENT_QOS = QoSProfile(depth=50, reliability=QoSReliabilityPolicy.RELIABLE,
+                       history=QoSHistoryPolicy.KEEP_LAST, durability=QoSDurabilityPolicy.TRANSIENT_LOCAL)
+WARN_THROTTLE_S = 1.0
+
+
+class SimulatorNode(Node):
+    def __init__(self):
+        super().__init__("simulator")
+        self.config = declare_simulator_parameters(self)
+        self.plant = Plant(load_plant_params(self.config.plant_config or None))
+        self.plant.reset(self.config.initial_state)
+        self.simulation = Simulation(self.plant, self.config.period_ns)
+        self.hover_speed = self.plant.hover_rotor_speed()
+        self.held_command = ((0.0,) * 4, (0.0, 0.0))  # realtime zero-order hold: rotors, torques
+        self.held_since_step = 0
+        self.failsafe_active = False
+        self.waiting_since = None
+        self.steady = RosClock(clock_type=ClockType.STEADY_TIME)
+        self.throttle = ProblemThrottle(WARN_THROTTLE_S)
+        self.published = PublishCounts()
+
+        self.clock_pub = self.create_publisher(Clock, "/clock", STREAM_QOS)
+        self.state_pub = self.create_publisher(State, "state", STREAM_QOS)
+        self.odom_pub = self.create_publisher(Odometry, "odom", STREAM_QOS)
+        self.joint_pub = self.create_publisher(JointState, "joint_states", STREAM_QOS)
+        self.create_subscription(ActuatorCommand, "command", self.on_command, STREAM_QOS)
+        self.create_subscription(PayloadEvent, "payload_event", self.on_payload_event, EVENT_QOS)
+        self.create_service(Trigger, "~/reset", self.on_reset)
+
+        if self.config.mode == "lockstep":
+            # Re-publishing the awaited state lets late joiners answer it; the watchdog reports silence.
+            self.started = False
+            self.create_timer(self.config.lockstep_resend_s, self.resend_awaited_state, clock=self.steady)
+            self.start_timer = self.create_timer(0.01, self.start_when_subscribed, clock=self.steady)
+        else:
+            period = self.config.period_ns / 1e9 / self.config.real_time_factor
+            self.create_timer(period, self.realtime_tick, clock=self.steady)
+        self.get_logger().info(
+            f"simulator up: mode={self.config.mode}, {1e9 / self.config.period_ns:g} Hz, "
+            f"physics step {self.plant.params.physics_step} s")
+
+    # --- publishing -----------------------------------------------------------------
+    def publish_state(self) -> None:
+        step, time_ns, observation = self.simulation.observe()
+        self.published.publish(self.clock_pub, clock_message(time_ns))
+        self.published.publish(self.state_pub, state_message(step, time_ns, observation))
+        self.published.publish(self.odom_pub, odometry_message(time_ns, observation))
+        self.published.publish(self.joint_pub, joint_state_message(time_ns, observation))
+        self.waiting_since = self.steady.now()
+
+    def start_when_subscribed(self) -> None:
+        needed = self.config.wait_for_subscribers
+        if needed and (self.state_pub.get_subscription_count() < needed or min(
+                p.get_subscription_count() for p in (self.clock_pub, self.odom_pub, self.joint_pub)) < 1):
+            return
+        self.start_timer.cancel()
+        self.started = True
+        self.publish_state()
+
+    def resend_awaited_state(self) -> None:
+        if not self.started:
+            return
+        waited = (self.steady.now() - self.waiting_since).nanoseconds / 1e9
+        if waited < self.config.lockstep_resend_s:
+            return  # the answer is merely in flight
+        step, time_ns, observation = self.simulation.observe()
+        self.published.publish(self.state_pub, state_message(step, time_ns, observation))
+        if waited >= self.config.lockstep_timeout_s:
+            publishers = self.count_publishers("command")
+            self.get_logger().error(
+                f"lockstep: no valid command for step {step} on '{self.resolve_topic_name('command')}' "
+                f"for {waited:.1f} s ({publishers} publisher(s) on it)", throttle_duration_sec=5.0)
+            if self.config.on_lockstep_timeout == "stop":
+                raise SystemExit(3)
+
+    # --- inputs -------------------------------------------------------------------------
+    def on_command(self, msg: ActuatorCommand) -> None:
+        expected = self.simulation.step if self.config.mode == "lockstep" else None
+        problem = command_problem(msg.step, msg.rotor_speeds, msg.joint_torques, expected)
+        if problem and self.config.mode == "lockstep" and msg.step < self.simulation.step:
+            return  # an answer to a state we re-sent; already applied
+        if problem:
+            self.warn(f"rejected command from '{msg.controller}'", problem)
+            return
+        if self.config.mode == "lockstep":
+            self.advance(tuple(msg.rotor_speeds), tuple(msg.joint_torques))
+            self.publish_state()
+        else:
+            self.held_command = (tuple(msg.rotor_speeds), tuple(msg.joint_torques))
+            self.held_since_step = self.simulation.step
+            if self.failsafe_active:
+                self.failsafe_active = False
+                self.get_logger().info("fresh command received: failsafe ended")
+
+    def on_payload_event(self, msg: PayloadEvent) -> None:
+        problem = payload_event_problem(msg.event, msg.mass, msg.center_of_mass, msg.inertia, msg.time,
+                                        PayloadEvent.PICK, PayloadEvent.PLACE)
+        payload = None
+        if problem is None and msg.event == PayloadEvent.PICK:
+            try:
+                payload = Payload(msg.mass, tuple(msg.center_of_mass),
+                                  [list(msg.inertia[0:3]), list(msg.inertia[3:6]), list(msg.inertia[6:9])])
+            except PayloadError as error:
+                problem = str(error)
+        if problem:
+            self.warn("rejected payload event", problem)
+            return
+        step = due_step(msg.time, self.config.period_ns)
+        if step < self.simulation.step:
+            self.get_logger().error(f"payload event for t={msg.time} s arrived late (now step "
+                                    f"{self.simulation.step}); applying it now: this run is not deterministic")
+            step = self.simulation.step
+        kind = "pick" if msg.event == PayloadEvent.PICK else "place"
+        try:
+            self.simulation.queue_event(ScheduledPayloadEvent(step=step, kind=kind, payload=payload))
+        except SimulationError as error:
+            self.warn("rejected payload event", str(error))
+
+    def on_reset(self, _request, response):
+        self.simulation.reset(self.config.initial_state)
+        response.success, response.message = True, "reset to the initial state, step 0"
+        if self.config.mode == "lockstep":
+            self.publish_state()
+        return response
+
+    def warn(self, what: str, problem: str) -> None:
+        if self.throttle.should_report(problem, self.steady.now().nanoseconds / 1e9):
+            self.get_logger().warning(f"{what}: {problem}")
+
+    # --- stepping -------------------------------------------------------------------------
+    def advance(self, rotor_speeds, joint_torques) -> None:
+        try:
+            for event in self.simulation.advance(rotor_speeds, joint_torques):
+                self.get_logger().info(f"step {self.simulation.step - 1}: payload {event.kind}"
+                                       + (f" {event.payload.mass} kg" if event.payload else ""))
+        except SimulationError as error:
+            self.get_logger().error(f"payload event could not be applied: {error}")
+
+    def realtime_tick(self) -> None:
+        rotor_speeds, joint_torques = self.held_command
+        age = self.simulation.step - self.held_since_step
+        if age > self.config.command_timeout_periods:
+            # Declared failsafe: equal rotor speeds at the plant's hover speed, joints unpowered.
+            if not self.failsafe_active:
+                self.failsafe_active = True
+                self.get_logger().error(f"command older than {self.config.command_timeout_periods} periods: "
+                                        f"failsafe (all rotors at hover speed {self.hover_speed:.1f} rad/s, "
+                                        f"joint torques 0)")
+            rotor_speeds, joint_torques = (self.hover_speed,) * 4, (0.0, 0.0)
+        self.advance(rotor_speeds, joint_torques)
+        self.publish_state()
+
+
+def main(args=None) -> None:
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)  # SIGINT/SIGTERM: stop between steps
+    node = None
+    code = 0
+    try:
+        node = SimulatorNode()
+        spin_until_signalled(node)
+    except (PlantParameterError, ValueError) as error:
+        print(f"simulator: configuration error: {error}", file=sys.stderr)
+        code = 2
+    except SystemExit as stop:
+        code = int(stop.code or 0)
+    finally:
+        if node is not None:
+            node.published.write(node.config.stats_file)
+            node.destroy_node()
+        rclpy.try_shutdown()
+    sys.exit(code)
+
+
+if __name__ == "__main__":
+    main()
