@@ -1,7 +1,7 @@
 """``scripts/quadmanip``: run a scenario, re-plot a bag, reproduce the paper.
 
   quadmanip run --scenario NAME|PATH --controller fbl|dflc|fmrlc [--mode lockstep|realtime]
-                [--out DIR] [--duration S] [--in-process]
+                [--out DIR] [--duration S] [--real-time-factor F] [--in-process]
   quadmanip plot BAG [--out DIR] [--scenario NAME|PATH] [--controller NAME]
   quadmanip reproduce [--out DIR] [--in-process]
 """
@@ -52,7 +52,8 @@ def _events(scenario):
 
 
 def run_one(scenario_name: str, controller: str, out_dir: str, mode: str = "lockstep",
-            in_process: bool = False, duration_s: Optional[float] = None, quiet: bool = False):
+            in_process: bool = False, duration_s: Optional[float] = None, quiet: bool = False,
+            real_time_factor: float = 1.0):
     """Run one scenario with one controller; write metrics.json and plots (and the bag) into out_dir.
 
     Returns (metrics dict, TimeSeries).
@@ -79,7 +80,8 @@ def run_one(scenario_name: str, controller: str, out_dir: str, mode: str = "lock
         from quadmanip_bringup.graph import GraphRunConfig, run_graph
 
         outcome = run_graph(GraphRunConfig(scenario=scenario_name, controller=controller, out_dir=out_dir,
-                                           mode=mode, duration_s=duration_s), progress=progress)
+                                           mode=mode, duration_s=duration_s, real_time_factor=real_time_factor),
+                            progress=progress)
         series, _counts, _types = read_bag(outcome.bag_dir)
         wall = outcome.wall_time_s
         topics = sorted(set(outcome.published) | set(outcome.recorded))
@@ -98,7 +100,8 @@ def run_one(scenario_name: str, controller: str, out_dir: str, mode: str = "lock
 
 def command_run(args) -> int:
     out_dir = args.out or _default_out(os.path.splitext(os.path.basename(args.scenario))[0], args.controller)
-    metrics, _series = run_one(args.scenario, args.controller, out_dir, args.mode, args.in_process, args.duration)
+    metrics, _series = run_one(args.scenario, args.controller, out_dir, args.mode, args.in_process, args.duration,
+                               real_time_factor=args.real_time_factor)
     print(json.dumps({k: metrics[k] for k in ("scenario", "controller", "mode", "sim_time_s", "wall_time_s",
                                               "real_time_factor", "stable", "diverged_at_s")}, indent=1))
     print(f"outputs in {out_dir}")
@@ -143,6 +146,8 @@ def main(argv=None) -> int:
     run.add_argument("--mode", default="lockstep", choices=("lockstep", "realtime"))
     run.add_argument("--out", help="output directory (default runs/<scenario>-<controller>-<time>)")
     run.add_argument("--duration", type=float, help="stop after this many seconds of sim time")
+    run.add_argument("--real-time-factor", type=float, default=1.0,
+                     help="realtime mode: sim seconds per wall second (default 1.0)")
     run.add_argument("--in-process", action="store_true", help="run the cores in this process, without DDS")
     run.set_defaults(handler=command_run)
     plot = sub.add_parser("plot", help="recreate plots and metrics from a recorded bag")

@@ -16,8 +16,9 @@ import random
 import time
 from typing import Callable, Dict, List, Optional
 
-from quadmanip_bringup.processes import NodeProcess, start_node, wait_for_nodes
+from quadmanip_bringup.processes import ExecutableNotFound, NodeProcess, start_node, wait_for_nodes
 
+SIMULATOR_EXIT_VEHICLE_LOST = 4  # the simulator's exit code when the vehicle was lost: the run ends, not fails
 CONTROLLER_EXECUTABLES = {"fbl": "fbl_controller", "dflc": "dflc_controller", "fmrlc": "fmrlc_controller"}
 MODES = ("lockstep", "realtime")
 
@@ -37,12 +38,14 @@ class GraphRunConfig:
     out_dir: str
     mode: str = "lockstep"
     publish_rate_hz: float = 500.0
+    real_time_factor: float = 1.0  # realtime mode only
     duration_s: Optional[float] = None  # stop earlier than the scenario's end (None: at its end)
     stall_timeout_s: float = 30.0  # wall s without sim-time progress before the run is declared stalled
     startup_timeout_s: float = 30.0
     domain_id: Optional[int] = None  # None: a random free-looking domain in 1..100
     controller_executable: Optional[str] = None  # override (tests use it to start a missing one)
     extra_parameters: Dict[str, Dict[str, object]] = dataclasses.field(default_factory=dict)  # per executable
+    kill_at: Dict[str, float] = dataclasses.field(default_factory=dict)  # fault injection: executable -> sim s
 
 
 @dataclasses.dataclass
@@ -53,6 +56,7 @@ class GraphRunOutcome:
     wall_time_s: float
     published: Dict[str, int]
     recorded: Dict[str, int]
+    vehicle_lost: bool  # the simulator ended the run early: the vehicle was lost (see its log)
 
 
 def _read_counts(path: str, key: str) -> Dict[str, int]:
@@ -112,16 +116,23 @@ def run_graph(config: GraphRunConfig, progress: Optional[Callable[[float, float]
     wall_start = time.monotonic()
 
     def start(package: str, exe: str, parameters: Dict[str, object]) -> NodeProcess:
-        process = start_node(package, exe, domain_id, parameters=params(exe, parameters), log_dir=log_dir)
+        try:
+            process = start_node(package, exe, domain_id, parameters=params(exe, parameters), log_dir=log_dir)
+        except ExecutableNotFound as error:
+            raise GraphRunError(str(error), node=f"{package}/{exe}") from None
         processes.append(process)
         return process
 
-    def check_alive() -> None:
+    def check_alive() -> bool:
+        """False once the simulator ended the run because the vehicle was lost; raises if a node died."""
         for process in processes:
+            if process.executable == "simulator" and process.returncode() == SIMULATOR_EXIT_VEHICLE_LOST:
+                return False
             if not process.alive():
                 raise GraphRunError(f"node {process.name} died (exit code {process.returncode()}) at sim time "
                                     f"{latest['t']:.3f} s; log {process.log_path}:\n{process.log_text(30)}",
                                     node=process.name)
+        return True
 
     try:
         sim_time_params = {"use_sim_time": True}
@@ -137,12 +148,19 @@ def run_graph(config: GraphRunConfig, progress: Optional[Callable[[float, float]
             dead = next((p.name for p in processes if not p.alive()), None)
             raise GraphRunError(str(error), node=dead) from None
         start("quadmanip_sim", "simulator", {"mode": config.mode, "publish_rate_hz": config.publish_rate_hz,
+                                             "real_time_factor": config.real_time_factor,
                                              "stats_file": stats("simulator"), "wait_for_subscribers": 3,  # recorder, trajectory, controller
                                              **_initial_state_parameters(config)})
         latest["last_progress"] = time.monotonic()
+        vehicle_lost = False
         while True:
             executor.spin_once(timeout_sec=0.05)
-            check_alive()
+            for process in processes:
+                if config.kill_at.get(process.executable, float("inf")) <= latest["t"] and process.alive():
+                    process.kill()  # SIGKILL: the fault the launcher must detect and name
+            if not check_alive():
+                vehicle_lost = True
+                break
             if latest["complete"] or (config.duration_s is not None and latest["t"] >= config.duration_s):
                 break
             if time.monotonic() - latest["last_progress"] > config.stall_timeout_s:
@@ -162,7 +180,8 @@ def run_graph(config: GraphRunConfig, progress: Optional[Callable[[float, float]
     for name in ("simulator", "trajectory", executable):
         published.update(_read_counts(stats(name), "published"))
     return GraphRunOutcome(bag_dir=bag_dir, log_dir=log_dir, sim_time_s=latest["t"], wall_time_s=wall_time,
-                           published=published, recorded=_read_counts(stats("recorder"), "recorded"))
+                           published=published, recorded=_read_counts(stats("recorder"), "recorded"),
+                           vehicle_lost=vehicle_lost)
 
 
 def _stop_rank(process: NodeProcess) -> int:

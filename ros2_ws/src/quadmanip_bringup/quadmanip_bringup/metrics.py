@@ -6,25 +6,28 @@ recorded bag give the same numbers for the same states.
 
 from __future__ import annotations
 
-import math
 from typing import Dict, Optional
 
 import numpy as np
 
 from quadmanip_control.channels import SETPOINT_CHANNELS
 from quadmanip_control.scenario import Scenario
+from quadmanip_sim.simulation import TILT_LIMIT_RAD
 
 from quadmanip_bringup.time_series import TimeSeries
 
-TILT_LIMIT_RAD = math.pi / 2  # |phi| or |theta| at or past 90 degrees: the vehicle is lost
 HOLD_WINDOW_S = 10.0  # the holding error is averaged over the last 10 s before the place (30-40 s in `payload`)
 
 
 def first_divergence(series: TimeSeries) -> Optional[float]:
-    """Sim time of the first state that is non-finite or tipped past 90 degrees, None if none is."""
+    """Sim time of the first state where the vehicle is lost, None if none is.
+
+    The rule of :func:`quadmanip_sim.simulation.vehicle_lost`, over a whole series.
+    """
     if not len(series):
         return None
-    values = np.column_stack([series.position, series.velocity, series.euler, series.joint_position])
+    values = np.column_stack([series.position, series.velocity, series.euler, series.joint_position,
+                              series.joint_velocity])
     bad = ~np.all(np.isfinite(values), axis=1)
     with np.errstate(invalid="ignore"):
         bad |= np.any(np.abs(series.euler[:, :2]) >= TILT_LIMIT_RAD, axis=1)

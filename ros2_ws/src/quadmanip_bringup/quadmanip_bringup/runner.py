@@ -15,18 +15,15 @@ from __future__ import annotations
 import dataclasses
 import math
 import time
-from typing import Callable, List, Optional
-
-import numpy as np
+from typing import Callable, Optional
 
 from quadmanip_control.interfaces import Controller, Measurement, Reference
 from quadmanip_control.scenario import Scenario
 from quadmanip_sim.params import PlantParams, load_plant_params
-from quadmanip_sim.plant import InitialState, Observation, Plant
-from quadmanip_sim.simulation import Simulation
+from quadmanip_sim.plant import InitialState, Observation, Plant, PlantDivergedError
+from quadmanip_sim.simulation import Simulation, vehicle_lost
 
 from quadmanip_bringup.conversions import scheduled_event_from_spec
-from quadmanip_bringup.metrics import TILT_LIMIT_RAD
 from quadmanip_bringup.time_series import TimeSeries
 
 DEFAULT_PERIOD_NS = 2_000_000  # 500 Hz, the simulator node's default publish period
@@ -51,20 +48,6 @@ def initial_state_from_scenario(scenario: Scenario) -> InitialState:
     return InitialState(position=spec.position, velocity=spec.velocity, euler=spec.euler,
                         euler_rates=spec.euler_rates, joint_position=spec.joint_position,
                         joint_velocity=spec.joint_velocity)
-
-
-def is_diverged(observation: Observation) -> bool:
-    """The vehicle is lost: a non-finite state, or tipped past 90 degrees in roll or pitch.
-
-    None of the paper's laws can recover a quadrotor flipped beyond 90 degrees
-    (their attitude loops and eqs. (15)-(16) assume an upright vehicle), so
-    the run is over there. Same rule as :func:`metrics.first_divergence`.
-    """
-    values = (*observation.position, *observation.velocity, *observation.euler, *observation.joint_position)
-    if not all(math.isfinite(v) for v in values):
-        return True
-    phi, theta, _psi = observation.euler
-    return abs(phi) >= TILT_LIMIT_RAD or abs(theta) >= TILT_LIMIT_RAD
 
 
 @dataclasses.dataclass
@@ -93,8 +76,9 @@ def run_in_process(scenario: Scenario, controller: Controller, *,
     """Fly ``scenario`` with ``controller`` for ``duration_s`` (default: the scenario's).
 
     States k = 0 .. K are recorded, K = ceil(duration / period); each is
-    answered by the controller. The run ends early at the first diverged
-    state (see :func:`is_diverged`), which is recorded without a command.
+    answered by the controller. The run ends early at the first state where
+    the vehicle is lost (:func:`quadmanip_sim.simulation.vehicle_lost`, the
+    simulator node's rule too), which is recorded without a command.
     """
     if abs(controller.period_s - period_ns / 1e9) > 1e-12:
         raise ValueError(f"controller period {controller.period_s} s differs from the simulator period "
@@ -115,7 +99,7 @@ def run_in_process(scenario: Scenario, controller: Controller, *,
         step, time_ns, observation = simulation.observe()
         t = time_ns / 1e9
         reference: Reference = scenario.reference(t)
-        if is_diverged(observation):
+        if vehicle_lost(observation):
             series.append(step, t, observation, reference, None)
             diverged_at = t
             break
@@ -125,6 +109,10 @@ def run_in_process(scenario: Scenario, controller: Controller, *,
             break
         if on_step is not None:
             on_step(step, t)
-        simulation.advance(output.rotor_speeds, output.joint_torques)
+        try:
+            simulation.advance(output.rotor_speeds, output.joint_torques)
+        except PlantDivergedError:  # the state blew up within one period
+            diverged_at = simulation.time_s + simulation.period_s
+            break
     return RunResult(scenario.name, controller.name, period_ns / 1e9, series.trimmed(), diverged_at,
                      time.perf_counter() - wall_start)

@@ -34,7 +34,8 @@ def spin_until_signalled(node, drain=None) -> int:
     the signal only sets a flag, so no callback is cut off half-way (a
     message published but not counted, a bag half-written). ``drain``, if
     given, is called with the executor after the signal, to handle what is
-    still queued.
+    still queued. Before returning, every publisher waits (up to 1 s) until its
+    reliable subscribers have acknowledged what it sent.
     """
     from rclpy.executors import SingleThreadedExecutor
 
@@ -48,6 +49,11 @@ def spin_until_signalled(node, drain=None) -> int:
             executor.spin_once(timeout_sec=0.1)
         if drain is not None:
             drain(executor)
+        # Reliable publishers: let subscribers acknowledge what was sent before the participant goes.
+        from rclpy.duration import Duration
+
+        for publisher in node.publishers:
+            publisher.wait_for_all_acked(Duration(seconds=1.0))
     finally:
         executor.remove_node(node)
         executor.shutdown(timeout_sec=0.5)

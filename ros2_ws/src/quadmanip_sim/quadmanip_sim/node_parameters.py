@@ -49,7 +49,7 @@ _SCALARS = (
     ("command_timeout_periods", 10, "realtime: a command older than this many periods triggers the failsafe",
      (1, 1000000)),
     ("stats_file", "", "optional JSON file for the per-topic publish counts written at shutdown", None),
-    ("wait_for_subscribers", 0, "lockstep: publish state 0 only once 'state' has this many subscribers and "
+    ("wait_for_subscribers", 0, "start (publish state 0) only once 'state' has this many subscribers and "
                                 "/clock, odom, joint_states one each (so a recorder misses nothing)", (0, 1000)),
 )
 _VECTORS = (

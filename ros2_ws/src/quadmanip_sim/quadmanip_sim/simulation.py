@@ -20,6 +20,22 @@ from quadmanip_sim.plant import InitialState, Observation, Plant
 PICK = "pick"
 PLACE = "place"
 
+# The run ends at the first state tipped this far in roll or pitch: no law of the paper recovers a
+# flipped quadrotor, and the ZYX Euler coordinates of the plant are singular at |theta| = 90 degrees.
+TILT_LIMIT_RAD = math.pi / 2
+
+
+def vehicle_lost(observation: Observation) -> Optional[str]:
+    """Why the vehicle is lost (non-finite state, or tipped past 90 degrees), or None."""
+    values = (*observation.position, *observation.velocity, *observation.euler, *observation.joint_position,
+              *observation.joint_velocity)
+    if not all(math.isfinite(v) for v in values):
+        return "the state is not finite"
+    phi, theta, _psi = observation.euler
+    if abs(phi) >= TILT_LIMIT_RAD or abs(theta) >= TILT_LIMIT_RAD:
+        return f"tipped past 90 degrees (phi = {phi:.3f} rad, theta = {theta:.3f} rad)"
+    return None
+
 
 class SimulationError(ValueError):
     """A period, event or schedule broke a rule (the message names it)."""

@@ -32,9 +32,9 @@ from quadmanip_sim.command_check import ProblemThrottle, command_problem, payloa
 from quadmanip_sim.node_parameters import declare_simulator_parameters
 from quadmanip_sim.params import PlantParameterError, load_plant_params
 from quadmanip_sim.payload import Payload, PayloadError
-from quadmanip_sim.plant import Plant
+from quadmanip_sim.plant import Plant, PlantDivergedError
 from quadmanip_sim.node_runtime import PublishCounts, spin_until_signalled
-from quadmanip_sim.simulation import ScheduledPayloadEvent, Simulation, SimulationError, due_step
+from quadmanip_sim.simulation import ScheduledPayloadEvent, Simulation, SimulationError, due_step, vehicle_lost
 from quadmanip_sim.state_messages import clock_message, joint_state_message, odometry_message, state_message
 
 STREAM_QOS = QoSProfile(depth=100, reliability=QoSReliabilityPolicy.RELIABLE,
@@ -42,6 +42,8 @@ STREAM_QOS = QoSProfile(depth=100, reliability=QoSReliabilityPolicy.RELIABLE,
 EVENT_QOS = QoSProfile(depth=50, reliability=QoSReliabilityPolicy.RELIABLE,
                        history=QoSHistoryPolicy.KEEP_LAST, durability=QoSDurabilityPolicy.TRANSIENT_LOCAL)
 WARN_THROTTLE_S = 1.0
+EXIT_VEHICLE_LOST = 4  # exit code when the run ended because the vehicle was lost (not a node failure)
+LOST_EXIT_DELAY_S = 1.0  # wall s between losing the vehicle and exiting, so the last state is delivered
 
 
 class SimulatorNode(Node):
@@ -55,6 +57,7 @@ class SimulatorNode(Node):
         self.held_command = ((0.0,) * 4, (0.0, 0.0))  # realtime zero-order hold: rotors, torques
         self.held_since_step = 0
         self.failsafe_active = False
+        self.lost = False
         self.waiting_since = None
         self.steady = RosClock(clock_type=ClockType.STEADY_TIME)
         self.throttle = ProblemThrottle(WARN_THROTTLE_S)
@@ -68,11 +71,11 @@ class SimulatorNode(Node):
         self.create_subscription(PayloadEvent, "payload_event", self.on_payload_event, EVENT_QOS)
         self.create_service(Trigger, "~/reset", self.on_reset)
 
+        self.started = False
+        self.start_timer = self.create_timer(0.01, self.start_when_subscribed, clock=self.steady)
         if self.config.mode == "lockstep":
             # Re-publishing the awaited state lets late joiners answer it; the watchdog reports silence.
-            self.started = False
             self.create_timer(self.config.lockstep_resend_s, self.resend_awaited_state, clock=self.steady)
-            self.start_timer = self.create_timer(0.01, self.start_when_subscribed, clock=self.steady)
         else:
             period = self.config.period_ns / 1e9 / self.config.real_time_factor
             self.create_timer(period, self.realtime_tick, clock=self.steady)
@@ -88,6 +91,20 @@ class SimulatorNode(Node):
         self.published.publish(self.odom_pub, odometry_message(time_ns, observation))
         self.published.publish(self.joint_pub, joint_state_message(time_ns, observation))
         self.waiting_since = self.steady.now()
+        reason = vehicle_lost(observation)
+        if reason:
+            self.lose_vehicle(f"vehicle lost at step {step} (t = {time_ns / 1e9:.3f} s): {reason}")
+
+    def lose_vehicle(self, why: str) -> None:
+        """Stop stepping, say why, and exit with EXIT_VEHICLE_LOST shortly after."""
+        if self.lost:
+            return
+        self.lost = True
+        self.get_logger().error(f"{why}; simulation stopped")
+        self.create_timer(LOST_EXIT_DELAY_S, self.exit_vehicle_lost, clock=self.steady)
+
+    def exit_vehicle_lost(self) -> None:
+        raise SystemExit(EXIT_VEHICLE_LOST)
 
     def start_when_subscribed(self) -> None:
         needed = self.config.wait_for_subscribers
@@ -96,7 +113,8 @@ class SimulatorNode(Node):
             return
         self.start_timer.cancel()
         self.started = True
-        self.publish_state()
+        if self.config.mode == "lockstep":
+            self.publish_state()
 
     def resend_awaited_state(self) -> None:
         if not self.started:
@@ -116,6 +134,8 @@ class SimulatorNode(Node):
 
     # --- inputs -------------------------------------------------------------------------
     def on_command(self, msg: ActuatorCommand) -> None:
+        if self.lost:
+            return
         expected = self.simulation.step if self.config.mode == "lockstep" else None
         problem = command_problem(msg.step, msg.rotor_speeds, msg.joint_torques, expected)
         if problem and self.config.mode == "lockstep" and msg.step < self.simulation.step:
@@ -125,7 +145,8 @@ class SimulatorNode(Node):
             return
         if self.config.mode == "lockstep":
             self.advance(tuple(msg.rotor_speeds), tuple(msg.joint_torques))
-            self.publish_state()
+            if not self.lost:
+                self.publish_state()
         else:
             self.held_command = (tuple(msg.rotor_speeds), tuple(msg.joint_torques))
             self.held_since_step = self.simulation.step
@@ -176,8 +197,12 @@ class SimulatorNode(Node):
                                        + (f" {event.payload.mass} kg" if event.payload else ""))
         except SimulationError as error:
             self.get_logger().error(f"payload event could not be applied: {error}")
+        except PlantDivergedError as error:
+            self.lose_vehicle(f"vehicle lost at step {self.simulation.step}: {error}")
 
     def realtime_tick(self) -> None:
+        if self.lost or not self.started:
+            return
         rotor_speeds, joint_torques = self.held_command
         age = self.simulation.step - self.held_since_step
         if age > self.config.command_timeout_periods:
@@ -189,7 +214,8 @@ class SimulatorNode(Node):
                                         f"joint torques 0)")
             rotor_speeds, joint_torques = (self.hover_speed,) * 4, (0.0, 0.0)
         self.advance(rotor_speeds, joint_torques)
-        self.publish_state()
+        if not self.lost:
+            self.publish_state()
 
 
 def main(args=None) -> None:

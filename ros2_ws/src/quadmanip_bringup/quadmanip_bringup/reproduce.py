@@ -1,0 +1,192 @@
+"""The paper's experiments (Figs. 7 and 8) on our bench, and REPRODUCTION.md.
+
+Battery: `payload` x FBL, DFLC, FMRLC and `operating_region` x DFLC, FMRLC,
+each through the ROS graph (or in-process with ``in_process``). Each of the
+paper's five claims is set beside what we measured, with a verdict from the
+stated, fixed criteria below — never from the paper's answer.
+"""
+
+from __future__ import annotations
+
+import datetime
+import os
+import platform
+from typing import Dict, Tuple
+
+import numpy as np
+
+from quadmanip_control.channels import SETPOINT_CHANNELS
+from quadmanip_control.scenario import load_scenario
+
+from quadmanip_bringup.cli import run_one
+from quadmanip_bringup.plots import PAPER_CHANNELS, plot_channels, plot_errors
+from quadmanip_bringup.time_series import TimeSeries
+
+BATTERY = (("payload", "fbl"), ("payload", "dflc"), ("payload", "fmrlc"),
+           ("operating_region", "dflc"), ("operating_region", "fmrlc"))
+
+# --- verdict criteria (fixed before looking at results; see the report) ----------------------
+TRACK_LIMIT = {"X": 0.05, "Y": 0.05, "Z": 0.05, "psi": 0.05, "theta1": 0.05, "theta2": 0.05}  # m / rad
+SETTLE_AFTER_EVENT_S = 2.0  # transients right after the manoeuvre's end and each event are excluded
+STEADY_ERROR_MIN = 0.01  # m / rad: a holding error at least this large, and
+STEADY_ERROR_RATIO = 5.0  # this many times the channel's settled error before the pick, is "a steady-state error"
+REGION_FINAL_FRACTION = 0.02  # operating region: final error below 2 % of the move
+REGION_MAX_FRACTION = 0.10  # and never above 10 % of the move
+
+
+def _window(series: TimeSeries, start: float, end: float) -> np.ndarray:
+    mask = (series.t >= start) & (series.t < end)
+    return series.tracking_error()[mask]
+
+
+def _tracking_windows(scenario) -> Tuple[Tuple[float, float], ...]:
+    """Settled windows: after the last segment ends and after each event, to the next event or the end."""
+    manoeuvre_end = max(schedule.end_time for schedule in scenario.channels.values())
+    cuts = sorted([manoeuvre_end] + [event.time_s for event in scenario.events])
+    ends = cuts[1:] + [scenario.duration_s]
+    return tuple((start + SETTLE_AFTER_EVENT_S, end) for start, end in zip(cuts, ends) if end > start + SETTLE_AFTER_EVENT_S)
+
+
+def tracks(series: TimeSeries, metrics: dict, scenario) -> Tuple[bool, str]:
+    """Stable, and every channel within TRACK_LIMIT in every settled window."""
+    if not metrics["stable"]:
+        return False, f"diverged at t = {metrics['diverged_at_s']:.2f} s"
+    worst = {}
+    for start, end in _tracking_windows(scenario):
+        error = np.abs(_window(series, start, end))
+        if error.size == 0:
+            continue
+        for i, channel in enumerate(SETPOINT_CHANNELS):
+            worst[channel] = max(worst.get(channel, 0.0), float(np.nanmax(error[:, i])))
+    over = {c: v for c, v in worst.items() if v >= TRACK_LIMIT[c]}
+    text = ", ".join(f"{c} {v:.3g}" for c, v in worst.items())
+    return not over, f"max settled |error|: {text}"
+
+
+def steady_holding_error(series: TimeSeries, metrics: dict, scenario) -> Tuple[bool, str]:
+    """A channel whose mean error while holding is >= STEADY_ERROR_MIN and >= STEADY_ERROR_RATIO x before the pick."""
+    if not metrics["stable"]:
+        return False, f"diverged at t = {metrics['diverged_at_s']:.2f} s"
+    pick = next(e.time_s for e in scenario.events if e.kind == "pick")
+    before = np.abs(_window(series, pick - 5.0, pick)).mean(axis=0)
+    found = []
+    for i, channel in enumerate(SETPOINT_CHANNELS):
+        hold = metrics["channels"][channel]["hold_mean"]
+        if hold is not None and abs(hold) >= STEADY_ERROR_MIN and abs(hold) >= STEADY_ERROR_RATIO * before[i]:
+            found.append(f"{channel} {hold:+.3g} (before the pick {before[i]:.2g})")
+    return bool(found), ("holding-error mean: " + "; ".join(found)) if found else "no steady holding error"
+
+
+def region_success(series: TimeSeries, metrics: dict, scenario) -> Tuple[bool, str]:
+    if not metrics["stable"]:
+        return False, f"diverged at t = {metrics['diverged_at_s']:.2f} s"
+    moves = {c: abs(scenario.channels[c].final_value - scenario.reference(0.0).position[i])
+             for i, c in enumerate(SETPOINT_CHANNELS)}
+    problems, worst = [], []
+    for channel, move in moves.items():
+        if move == 0.0:
+            continue
+        entry = metrics["channels"][channel]
+        worst.append(f"{channel}: final {entry['final_abs']:.3g}, max {entry['max_abs']:.3g} (move {move:.3g})")
+        if entry["final_abs"] > REGION_FINAL_FRACTION * move or entry["max_abs"] > REGION_MAX_FRACTION * move:
+            problems.append(channel)
+    return not problems, "; ".join(worst)
+
+
+def reproduce(out_dir: str, in_process: bool = False) -> str:
+    """Run the battery into ``out_dir``; returns the path of REPRODUCTION.md."""
+    os.makedirs(out_dir, exist_ok=True)
+    results: Dict[Tuple[str, str], Tuple[dict, TimeSeries]] = {}
+    wall = {}
+    for scenario_name, controller in BATTERY:
+        run_dir = os.path.join(out_dir, "runs", f"{scenario_name}-{controller}")
+        start = datetime.datetime.now()
+        results[(scenario_name, controller)] = run_one(scenario_name, controller, run_dir, in_process=in_process)
+        wall[(scenario_name, controller)] = (datetime.datetime.now() - start).total_seconds()
+    payload, region = load_scenario("payload"), load_scenario("operating_region")
+    fig7_runs = {c.upper(): results[("payload", c)][1] for c in ("fbl", "dflc", "fmrlc")}
+    fig8_runs = {c.upper(): results[("operating_region", c)][1] for c in ("dflc", "fmrlc")}
+    payload_events = [e.time_s for e in payload.events]
+    plot_channels(fig7_runs, os.path.join(out_dir, "fig7_payload.png"), PAPER_CHANNELS,
+                  "Fig. 7 on our bench: payload picked at 20 s, placed at 40 s", payload_events)
+    plot_errors(fig7_runs, os.path.join(out_dir, "fig7_payload_errors.png"), "payload: tracking errors",
+                payload_events)
+    plot_channels(fig8_runs, os.path.join(out_dir, "fig8_operating_region.png"), PAPER_CHANNELS,
+                  "Fig. 8 on our bench: X Y Z to 60 m, θ1 θ2 to π rad")
+    plot_errors(fig8_runs, os.path.join(out_dir, "fig8_operating_region_errors.png"),
+                "operating region: tracking errors")
+
+    def verdict(agrees: bool) -> str:
+        return "**agrees**" if agrees else "**disagrees**"
+
+    fbl_metrics, fbl_series = results[("payload", "fbl")]
+    fbl_ok, fbl_text = tracks(fbl_series, fbl_metrics, payload)
+    dflc_steady, dflc_text = steady_holding_error(results[("payload", "dflc")][1], results[("payload", "dflc")][0], payload)
+    fmrlc_ok, fmrlc_text = tracks(results[("payload", "fmrlc")][1], results[("payload", "fmrlc")][0], payload)
+    dflc_region_ok, dflc_region_text = region_success(results[("operating_region", "dflc")][1],
+                                                      results[("operating_region", "dflc")][0], region)
+    fmrlc_region_ok, fmrlc_region_text = region_success(results[("operating_region", "fmrlc")][1],
+                                                        results[("operating_region", "fmrlc")][0], region)
+    fbl_unstable = not fbl_metrics["stable"]
+    claims = [
+        ("FBL tracks until the pick, then fails and goes unstable, even after release",
+         f"stable: {fbl_metrics['stable']}; {fbl_text}", verdict(fbl_unstable)),
+        ("DFLC tracks but keeps a steady-state error while holding the payload",
+         dflc_text, verdict(dflc_steady)),
+        ("FMRLC tracks throughout (before, during and after holding)", fmrlc_text, verdict(fmrlc_ok)),
+        ("In the new operating region (60 m, π rad) DFLC fails", dflc_region_text, verdict(not dflc_region_ok)),
+        ("In the new operating region FMRLC succeeds", fmrlc_region_text, verdict(fmrlc_region_ok)),
+    ]
+    lines = [
+        "# Reproduction of the paper's experiments on the quadmanip bench",
+        "",
+        f"Generated by `scripts/quadmanip reproduce` on {datetime.date.today().isoformat()} "
+        f"({'in-process runner' if in_process else 'ROS 2 graph, lockstep'}; {platform.processor() or platform.machine()}, "
+        f"Python {platform.python_version()}). Every number below was measured by this run; none is copied "
+        "from the paper.",
+        "",
+        "## The paper's claims beside our measurements",
+        "",
+        "| # | claim (paper, section VI) | measured on our bench | verdict |",
+        "|---|---|---|---|",
+    ]
+    lines += [f"| {i} | {claim} | {measured} | {v} |" for i, (claim, measured, v) in enumerate(claims, 1)]
+    lines += [
+        "",
+        "Verdict criteria, fixed in `quadmanip_bringup/reproduce.py` before the runs:",
+        f"- *tracks*: stable (never non-finite, never tipped past 90°) and every channel within "
+        f"{TRACK_LIMIT['X']} m / rad of its reference in every settled window (from {SETTLE_AFTER_EVENT_S} s after "
+        "the manoeuvre ends and after each event, to the next event).",
+        f"- *steady-state error while holding*: a channel whose mean error over the holding window (30–40 s) is at "
+        f"least {STEADY_ERROR_MIN} m / rad and {STEADY_ERROR_RATIO}× its mean error in the 5 s before the pick.",
+        f"- *succeeds in the operating region*: stable, final error below {REGION_FINAL_FRACTION:.0%} and maximum "
+        f"error below {REGION_MAX_FRACTION:.0%} of each channel's move (60 m, π rad).",
+        "",
+        "## Figures",
+        "",
+        "![Fig. 7 on our bench](fig7_payload.png)",
+        "",
+        "![Fig. 7 errors](fig7_payload_errors.png)",
+        "",
+        "![Fig. 8 on our bench](fig8_operating_region.png)",
+        "",
+        "![Fig. 8 errors](fig8_operating_region_errors.png)",
+        "",
+        "## Metrics per run",
+        "",
+        "| scenario | controller | stable | diverged at (s) | channel rms error X Y Z ψ θ1 θ2 | holding mean X Y Z ψ θ1 θ2 | RTF | wall (s) |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for (scenario_name, controller), (metrics, _series) in results.items():
+        rms = " ".join(f"{metrics['channels'][c]['rms']:.3g}" for c in SETPOINT_CHANNELS)
+        hold = " ".join("–" if metrics["channels"][c]["hold_mean"] is None else f"{metrics['channels'][c]['hold_mean']:+.3g}"
+                        for c in SETPOINT_CHANNELS)
+        diverged = "–" if metrics["diverged_at_s"] is None else f"{metrics['diverged_at_s']:.2f}"
+        rtf = metrics["real_time_factor"]
+        lines.append(f"| {scenario_name} | {controller.upper()} | {metrics['stable']} | {diverged} | {rms} | {hold} | "
+                     f"{rtf:.2f} | {wall[(scenario_name, controller)]:.0f} |")
+    lines += ["", "Per-run outputs (metrics.json, plots, and for graph runs the rosbag2 bag) are in `runs/`.", ""]
+    path = os.path.join(out_dir, "REPRODUCTION.md")
+    with open(path, "w", encoding="utf-8") as stream:
+        stream.write("\n".join(lines))
+    return path
