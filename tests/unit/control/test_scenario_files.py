@@ -58,7 +58,9 @@ def test_payload_scenario_matches_the_paper():
     assert pick.center_of_mass == (0.0, 0.0, -0.15)
     assert pick.inertia == ((1.6e-5, 0.0, 0.0), (0.0, 1.6e-5, 0.0), (0.0, 0.0, 1.6e-5))  # as written in the file
     assert (place.time_s, place.kind) == (40.0, PLACE)
-    assert (pick.application_step(PERIOD_NS), place.application_step(PERIOD_NS)) == (10_000, 20_000)
+    from quadmanip_sim.simulation import due_step  # the simulator's rule for the application step
+
+    assert (due_step(pick.time_s, PERIOD_NS), due_step(place.time_s, PERIOD_NS)) == (10_000, 20_000)
     assert sc.initial_state == InitialStateSpec()
 
 
@@ -125,12 +127,6 @@ def test_pick_defaults_at_the_gripper_with_a_small_sphere():
     assert ev.inertia == ((i, 0.0, 0.0), (0.0, i, 0.0), (0.0, 0.0, i))
     place = PayloadEventSpec(time_s=2.0, kind=PLACE)
     assert place.mass == 0.0
-
-
-@pytest.mark.parametrize("time_s, step", [
-    (0.0, 0), (0.002, 1), (0.0031, 2), (0.004, 2), (0.004 + 0.5e-9, 2), (0.004 + 2e-9, 3), (20.0, 10_000)])
-def test_application_step_is_the_first_step_at_or_after_the_event(time_s, step):
-    assert PayloadEventSpec(time_s=time_s, kind=PICK, mass=0.1).application_step(PERIOD_NS) == step
 
 
 def test_scenario_object_checks_channels_and_events():

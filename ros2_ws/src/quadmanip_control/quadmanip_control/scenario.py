@@ -82,7 +82,6 @@ EVENT_KINDS = (PICK, PLACE)
 GRIPPER_CENTER_OF_MASS = (0.0, 0.0, -0.15)
 DEFAULT_PAYLOAD_RADIUS = 0.02  # m, radius of the solid sphere assumed when no inertia is given (assumption)
 
-_EVENT_TIME_TOLERANCE_NS = 1  # ns, ARCHITECTURE.md: event applies at the first step with t_k >= t_e - 1 ns
 
 
 class ScenarioError(ValueError):
@@ -233,17 +232,6 @@ class PayloadEventSpec:
         set_("center_of_mass", _vector(com, "center_of_mass", 3))
         inertia = _sphere_inertia(mass) if self.inertia is None else self.inertia
         set_("inertia", _check_inertia(inertia, "inertia"))
-
-    def application_step(self, period_ns: int) -> int:
-        """The simulator step k_e = ceil(t_e / period) at which the event applies.
-
-        The first step with t_k >= t_e, with a 1 ns tolerance
-        (docs/ARCHITECTURE.md, "Time and stepping").
-        """
-        if isinstance(period_ns, bool) or not isinstance(period_ns, int) or period_ns <= 0:
-            raise ValueError(f"period_ns must be a positive integer, got {period_ns!r}")
-        t_ns = self.time_s * 1e9
-        return max(0, math.ceil((t_ns - _EVENT_TIME_TOLERANCE_NS) / period_ns))
 
 
 @dataclasses.dataclass(frozen=True)
