@@ -1,12 +1,19 @@
 #!/usr/bin/env python3
 """Benchmark of the simulator core alone (no ROS): dynamics, physics step, publish period.
 
-Prints microseconds per dynamics evaluation, per RK4 physics step and per
-publish period (events + clip + integrate + observation, i.e. one lockstep
-cycle of quadmanip_sim.simulation.Simulation without a controller), the
-simulated seconds per wall second, and the machine.
+Prints microseconds per dynamics evaluation (the plant's own path: prepare
+the state's terms + solve for these inputs + qdd; and the public
+``accelerations()`` call with its numpy conversions), per RK4 physics step
+and per publish period (events + clip + integrate + observation, i.e. one
+lockstep cycle of quadmanip_sim.simulation.Simulation without a controller),
+the simulated seconds per wall second, and the machine with its load.
 
-Usage: scripts/bench_plant.py [--seconds 2.0] [--period-ns 2000000]
+Timings are the best (smallest mean) of several batches, so they estimate
+the cost on an idle core; the throughput run is one plain wall-clock run.
+``--clock cpu`` times with this thread's CPU time instead of wall time
+(steadier on a machine shared with other work).
+
+Usage: scripts/bench_plant.py [--seconds 2.0] [--period-ns 2000000] [--clock wall|cpu]
 """
 
 from __future__ import annotations
@@ -39,14 +46,17 @@ def cpu_model() -> str:
     return platform.processor() or "unknown"
 
 
+CLOCK = time.perf_counter
+
+
 def best_of(fn, repeats: int, number: int) -> float:
-    """Smallest mean wall time per call over `repeats` batches of `number` calls, s."""
+    """Smallest mean time per call over `repeats` batches of `number` calls, s."""
     best = float("inf")
     for _ in range(repeats):
-        start = time.perf_counter()
+        start = CLOCK()
         for _ in range(number):
             fn()
-        best = min(best, (time.perf_counter() - start) / number)
+        best = min(best, (CLOCK() - start) / number)
     return best
 
 
@@ -54,7 +64,11 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seconds", type=float, default=2.0, help="simulated seconds for the throughput run")
     parser.add_argument("--period-ns", type=int, default=2_000_000, help="publish period, ns (default 500 Hz)")
+    parser.add_argument("--clock", choices=("wall", "cpu"), default="wall",
+                        help="time the best-of batches with wall time or this thread's CPU time")
     args = parser.parse_args()
+    global CLOCK
+    CLOCK = time.perf_counter if args.clock == "wall" else time.thread_time
 
     params = load_plant_params()
     initial = InitialState(velocity=(0.2, -0.1, 0.3), euler=(0.1, -0.05, 0.3), euler_rates=(0.5, -0.4, 0.2),
@@ -65,9 +79,26 @@ def main() -> None:
     plant.apply_actuators(*command)
     q, qd = plant.q, plant.qd
     dyn = plant.dynamics
+    ql, qdl = q.tolist(), qd.tolist()
+    omega, torque = plant.rotor_speeds, plant.joint_torques
+    terms = dyn.prepare(ql, qdl)
 
-    t_dyn = best_of(lambda: dyn.accelerations(q, qd, *command), repeats=5, number=2000)
-    t_step = best_of(lambda: plant.advance(params.physics_step), repeats=5, number=500)
+    def evaluation() -> None:  # what each RK4 stage costs (Plant._derivative)
+        k = dyn.prepare(ql, qdl)
+        dyn.qdd_from_body_accelerations(k, dyn.body_accelerations(k, omega, torque))
+
+    t_eval = best_of(evaluation, repeats=9, number=2000)
+    t_prepare = best_of(lambda: dyn.prepare(ql, qdl), repeats=9, number=2000)
+    t_solve = best_of(lambda: dyn.body_accelerations(terms, omega, torque), repeats=9, number=2000)
+    t_dyn = best_of(lambda: dyn.accelerations(q, qd, *command), repeats=9, number=2000)
+
+    def step() -> None:  # one physics step from the same state each time (no drift of the state)
+        plant.reset(initial)
+        plant.apply_actuators(*command)
+        plant.advance(params.physics_step)
+
+    t_reset = best_of(lambda: (plant.reset(initial), plant.apply_actuators(*command)), repeats=9, number=500)
+    t_step = best_of(step, repeats=9, number=500) - t_reset
 
     sim = Simulation(Plant(params, initial), args.period_ns)
 
@@ -75,7 +106,14 @@ def main() -> None:
         sim.observe()
         sim.advance(*command)
 
-    t_period = best_of(cycle, repeats=3, number=200)
+    def observation() -> None:  # with the state's terms prepared afresh, as after an advance
+        sim.plant.apply_actuators(*command)  # drops the cached solution, keeps nothing else ...
+        sim.plant._terms = None  # ... and this drops the prepared terms (benchmark only)
+        sim.plant.observation()
+
+    t_obs = best_of(observation, repeats=9, number=500)
+    sim.reset(initial)
+    t_period = best_of(cycle, repeats=9, number=200)
 
     sim.reset(initial)
     periods = int(round(args.seconds / sim.period_s))
@@ -85,12 +123,16 @@ def main() -> None:
     wall = time.perf_counter() - start
 
     print(f"machine: {cpu_model()}, {os.cpu_count()} cores, Python {platform.python_version()}, "
-          f"numpy {np.__version__}")
+          f"numpy {np.__version__}, load average {os.getloadavg()[0]:.2f}, clock {args.clock}")
     print(f"physics step {params.physics_step * 1e3:g} ms, publish period {args.period_ns / 1e6:g} ms "
           f"({sim.substeps} RK4 steps per period)")
-    print(f"dynamics evaluation (qdd):  {t_dyn * 1e6:8.1f} us")
-    print(f"physics step (RK4, 4 evals): {t_step * 1e6:8.1f} us")
-    print(f"publish period (observe + advance): {t_period * 1e6:8.1f} us")
+    print(f"dynamics evaluation (prepare + solve + qdd): {t_eval * 1e6:8.1f} us")
+    print(f"  prepare (kinematics, M_u factor, h_u):     {t_prepare * 1e6:8.1f} us")
+    print(f"  solve for one set of inputs:               {t_solve * 1e6:8.1f} us")
+    print(f"  public accelerations(q, qd, ...) -> numpy: {t_dyn * 1e6:8.1f} us")
+    print(f"physics step (RK4, 4 evals):                 {t_step * 1e6:8.1f} us")
+    print(f"observation (terms shared with next stage):  {t_obs * 1e6:8.1f} us")
+    print(f"publish period (observe + advance):          {t_period * 1e6:8.1f} us")
     print(f"throughput: {periods * sim.period_s:g} simulated s in {wall:.3f} wall s = "
           f"{periods * sim.period_s / wall:.2f} simulated s per wall s (core alone, best-of timings above)")
 

@@ -105,3 +105,35 @@ def test_garbage_inputs_are_rejected_and_the_node_survives(ros):
                      "joint_torques[1]: must be finite", "must be >= 0 rad/s", "from the future",
                      "unknown code 9", "mass: must be > 0 kg"):
         assert fragment in log, f"no report of {fragment!r} in the simulator log:\n{log}"
+
+
+def test_reset_service_and_lockstep_watchdog(ros):
+    """~/reset returns to the initial_* parameters at step 0; silence is reported with the topic named."""
+    from std_srvs.srv import Trigger
+
+    hover = Plant(load_plant_params()).hover_rotor_speed()
+    answer_until = {"step": 50}
+    driver = None
+
+    def policy(state):
+        return driver.command(state.step, (hover * 1.02,) * 4) if state.step < answer_until["step"] else None
+
+    driver = LockstepDriver(ros, policy)
+    simulator = ros.start("quadmanip_sim", "simulator", parameters={
+        "initial_position": [1.0, -2.0, 3.0], "lockstep_timeout_s": 0.5, "lockstep_resend_s": 0.1})
+    ros.spin_until(lambda: 50 in driver.states, timeout_s=60.0, what="state 50")
+    assert driver.states[50].position[2] > 3.0  # climbing on 2 % extra thrust
+    ros.spin_for(1.5)  # nobody answers state 50: the watchdog speaks
+    assert "no valid command for step 50 on '/command' for" in simulator.log_text(200)
+    assert "1 publisher(s) on it" in simulator.log_text(200)
+
+    client = driver.node.create_client(Trigger, "simulator/reset")
+    ros.spin_until(client.service_is_ready, timeout_s=10.0, what="the reset service")
+    driver.states.clear()
+    answer_until["step"] = 0
+    future = client.call_async(Trigger.Request())
+    ros.spin_until(future.done, timeout_s=10.0, what="the reset response")
+    assert future.result().success
+    ros.spin_until(lambda: 0 in driver.states, timeout_s=10.0, what="state 0 after the reset")
+    assert list(driver.states[0].position) == [1.0, -2.0, 3.0]
+    assert simulator.alive()

@@ -35,6 +35,27 @@ about x and +Ir phi_dot Omega_bar about y, the terms of eqs. (7)-(8)); joint
 torques T_m1, T_m2 on theta1, theta2. A joint torque acts between two bodies,
 so its reaction on the quadrotor is contained in these equations: it appears
 in ``interaction_wrench`` as part of M_mq.
+
+How it is evaluated cheaply, with the same equations (no model change):
+
+* ``prepare(q, qd)`` computes once per state everything that does not depend
+  on the inputs: the bodies' kinematics, M_u (already factored) and h_u.
+  ``body_accelerations(terms, rotor_speeds, joint_torques)`` then costs a
+  triangular solve, so the plant reuses one ``StateTerms`` for the published
+  State (arm wrench) and for the first RK4 stage of the next period.
+* Gravity is uniform, so its generalised force in u is exactly the linear
+  columns of M_u times -g R^T e_z: the solve is done without gravity and
+  ``g R^T e_z`` is subtracted from the linear part afterwards
+  (y = y' - (g R^T e_z, 0, 0, 0, 0, 0)). The bias terms h' hold the velocity
+  products only; ``bias`` adds gravity back for the public M qdd + h = Q.
+* M_u = [[m_t 1, B], [B^T, D]]: the linear block is the total mass times the
+  identity, so it is eliminated in closed form (Schur complement
+  S = D - B^T B / m_t, the 5x5 mass matrix about the system centre of mass)
+  and only S is Cholesky-factored by hand (M_u is a sum of body inertias:
+  symmetric positive definite, so S is too).
+* Everything is plain-float arithmetic on the known sparsity of each body's
+  partial velocities: numpy calls on 3-vectors and an 8x8 LAPACK call cost
+  more than the arithmetic they carry.
 """
 
 from __future__ import annotations
@@ -43,36 +64,9 @@ import math
 from typing import Optional, Sequence, Tuple
 
 import numpy as np
-from scipy.linalg.lapack import dposv
 
 from quadmanip_sim.params import PlantParams
 from quadmanip_sim.payload import Payload, composite_link2
-
-
-def _cross(a, b):
-    return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
-
-
-def _dot(a, b):
-    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-
-
-def _matvec(m, v):
-    return (m[0][0] * v[0] + m[0][1] * v[1] + m[0][2] * v[2],
-            m[1][0] * v[0] + m[1][1] * v[1] + m[1][2] * v[2],
-            m[2][0] * v[0] + m[2][1] * v[1] + m[2][2] * v[2])
-
-
-def _add(a, b):
-    return (a[0] + b[0], a[1] + b[1], a[2] + b[2])
-
-
-def _add3(a, b, c):
-    return (a[0] + b[0] + c[0], a[1] + b[1] + c[1], a[2] + b[2] + c[2])
-
-
-def _scaled(s, v):
-    return (s * v[0], s * v[1], s * v[2])
 
 
 def _rotate_inertia(rot, inertia):
@@ -120,12 +114,76 @@ def rotor_wrench(params: PlantParams, rotor_speeds: Sequence[float]) -> Tuple[fl
             o1 - o2 + o3 - o4)  # (14)
 
 
-class _Bodies:
-    """Kinematic terms of one (q, qd), in body-0 axes, shared by every quantity."""
+class StateTerms:
+    """The input-independent terms of one (q, qd), body-0 axes (from ``QuadManipulatorDynamics.prepare``).
 
-    __slots__ = ("R", "E", "w", "c_theta", "bodies")
-    # bodies: list of (m, r, I_B, f, tau, Omega, cols); cols = ((s_ij, a_j) or None for j = 0, 1)
-    # f = m (a0 + g R^T e_z) and tau = I_B alpha0 + Omega x I_B Omega.
+    Vectors are 3-tuples, symmetric inertias 6-tuples (xx, xy, xz, yy, yz, zz).
+    """
+
+    __slots__ = (
+        "R", "sf", "cf", "st", "ct", "w",  # attitude trig, body-to-world rotation, body rates
+        "mt", "mc", "inertia_o", "lin", "ang", "jj",  # M_u blocks (see _mass_matrix_u)
+        "h",  # h'_u (8,): velocity products only, gravity excluded
+        "chol",  # lower Cholesky factor of S = D - B^T B / m_t, rows of a 5x5
+        "arm",  # per arm body: (m, r, I (6), f0 = m a0, tau0 = I alpha0 + om x I om, ((s_j, a_j) per joint))
+    )
+
+
+def _sym_matvec(i, v):
+    """Symmetric 3x3 given as (xx, xy, xz, yy, yz, zz) times a 3-vector."""
+    return (i[0] * v[0] + i[1] * v[1] + i[2] * v[2],
+            i[1] * v[0] + i[3] * v[1] + i[4] * v[2],
+            i[2] * v[0] + i[4] * v[1] + i[5] * v[2])
+
+
+def _euler_moment(i, alpha, om):
+    """I alpha + om x I om for a symmetric I given as (xx, xy, xz, yy, yz, zz) (Euler's equations)."""
+    i0, i1, i2, i3, i4, i5 = i
+    ox, oy, oz = om
+    jx, jy, jz = i0 * ox + i1 * oy + i2 * oz, i1 * ox + i3 * oy + i4 * oz, i2 * ox + i4 * oy + i5 * oz
+    ax, ay, az = alpha
+    return (i0 * ax + i1 * ay + i2 * az + oy * jz - oz * jy,
+            i1 * ax + i3 * ay + i4 * az + oz * jx - ox * jz,
+            i2 * ax + i4 * ay + i5 * az + ox * jy - oy * jx)
+
+
+def _cholesky5(a):
+    """Lower factor of a symmetric positive-definite 5x5 given as its lower rows, a = L L^T.
+
+    Returned flat, row by row, with the reciprocals of the diagonal in place of
+    the diagonal (a solve then multiplies instead of dividing). Unrolled: a
+    loop over 5x5 costs several times more in Python than the arithmetic.
+    A pivot <= 0 (not positive definite) raises ValueError or ZeroDivisionError.
+    """
+    (a00,), (a10, a11), (a20, a21, a22), (a30, a31, a32, a33), (a40, a41, a42, a43, a44) = a
+    sqrt = math.sqrt
+    d0 = 1.0 / sqrt(a00)
+    l10, l20, l30, l40 = a10 * d0, a20 * d0, a30 * d0, a40 * d0
+    d1 = 1.0 / sqrt(a11 - l10 * l10)
+    l21, l31, l41 = (a21 - l20 * l10) * d1, (a31 - l30 * l10) * d1, (a41 - l40 * l10) * d1
+    d2 = 1.0 / sqrt(a22 - l20 * l20 - l21 * l21)
+    l32, l42 = (a32 - l30 * l20 - l31 * l21) * d2, (a42 - l40 * l20 - l41 * l21) * d2
+    d3 = 1.0 / sqrt(a33 - l30 * l30 - l31 * l31 - l32 * l32)
+    l43 = (a43 - l40 * l30 - l41 * l31 - l42 * l32) * d3
+    d4 = 1.0 / sqrt(a44 - l40 * l40 - l41 * l41 - l42 * l42 - l43 * l43)
+    return (d0, l10, d1, l20, l21, d2, l30, l31, l32, d3, l40, l41, l42, l43, d4)
+
+
+def _cholesky5_solve(low, b):
+    """x with L L^T x = b, L from _cholesky5."""
+    d0, l10, d1, l20, l21, d2, l30, l31, l32, d3, l40, l41, l42, l43, d4 = low
+    b0, b1, b2, b3, b4 = b
+    z0 = b0 * d0  # L z = b
+    z1 = (b1 - l10 * z0) * d1
+    z2 = (b2 - l20 * z0 - l21 * z1) * d2
+    z3 = (b3 - l30 * z0 - l31 * z1 - l32 * z2) * d3
+    z4 = (b4 - l40 * z0 - l41 * z1 - l42 * z2 - l43 * z3) * d4
+    x4 = z4 * d4  # L^T x = z
+    x3 = (z3 - l43 * x4) * d3
+    x2 = (z2 - l32 * x3 - l42 * x4) * d2
+    x1 = (z1 - l21 * x2 - l31 * x3 - l41 * x4) * d1
+    x0 = (z0 - l10 * x1 - l20 * x2 - l30 * x3 - l40 * x4) * d0
+    return x0, x1, x2, x3, x4
 
 
 class QuadManipulatorDynamics:
@@ -134,7 +192,8 @@ class QuadManipulatorDynamics:
     def __init__(self, params: PlantParams, payload: Optional[Payload] = None) -> None:
         self.params = params
         self._m0 = params.mass
-        self._i0 = params.inertia
+        (i00, i01, i02), (_, i11, i12), (_, _, i22) = params.inertia
+        self._i0 = (i00, i01, i02, i11, i12, i22)
         self._m1 = params.link_masses[0]
         i1 = params.link_inertia(0)
         self._i1 = (float(i1[0, 0]), float(i1[2, 2]))  # transverse, axial
@@ -142,11 +201,15 @@ class QuadManipulatorDynamics:
         self._l1 = params.link_lengths[0]
         self._g = params.gravity
         self._ir = params.rotor_inertia
+        self._b, self._d, self._kd = params.thrust_coefficient, params.arm_length, params.drag_coefficient
         self.set_payload(payload)
 
     # --- payload -----------------------------------------------------------------
     def set_payload(self, payload: Optional[Payload]) -> None:
-        """Hold ``payload`` rigidly in the gripper (None: empty): link 2 becomes the composite body."""
+        """Hold ``payload`` rigidly in the gripper (None: empty): link 2 becomes the composite body.
+
+        Terms prepared before the change describe the old bodies: prepare again.
+        """
         self.payload = payload
         mass, com, inertia = composite_link2(self.params, payload)
         self._m2 = mass
@@ -158,214 +221,221 @@ class QuadManipulatorDynamics:
         """Quadrotor, links and payload, kg."""
         return self._m0 + self._m1 + self._m2
 
-    # --- kinematics --------------------------------------------------------------
-    def _bodies(self, q: Sequence[float], qd: Sequence[float]) -> _Bodies:
+    # --- the input-independent terms of one state -----------------------------------
+    def prepare(self, q: Sequence[float], qd: Sequence[float]) -> StateTerms:
+        """Kinematics, factored M_u and h'_u at (q, qd) (plain floats in, see the module docstring)."""
         _, _, _, phi, theta, psi, t1, t2 = q
         _, _, _, fd, td, pd, t1d, t2d = qd
         cf, sf, ct, st = math.cos(phi), math.sin(phi), math.cos(theta), math.sin(theta)
         cp, sp = math.cos(psi), math.sin(psi)
         c1, s1, c2, s2 = math.cos(t1), math.sin(t1), math.cos(t2), math.sin(t2)
-        out = _Bodies()
-        out.c_theta = ct
-        out.R = ((cp * ct, cp * st * sf - sp * cf, cp * st * cf + sp * sf),
-                 (sp * ct, sp * st * sf + cp * cf, sp * st * cf - cp * sf),
-                 (-st, ct * sf, ct * cf))
-        out.E = ((1.0, 0.0, -st), (0.0, cf, ct * sf), (0.0, -sf, ct * cf))
-        w = (fd - pd * st, td * cf + pd * ct * sf, -td * sf + pd * ct * cf)
-        out.w = w
-        # Edot eul_dot: the part of the body angular acceleration with qdd = 0.
-        e0 = (-ct * td * pd,
-              -sf * fd * td + (-st * sf * td + ct * cf * fd) * pd,
-              -cf * fd * td + (-st * cf * td - ct * sf * fd) * pd)
-        g = self._g
-        g_b = (-g * st, g * ct * sf, g * ct * cf)  # g R^T e_z: gravity moved to the left-hand side
-
-        # Body 0: centre of mass at the body centre.
-        i0 = self._i0
-        m0 = self._m0
-        tau0 = _add(_matvec(i0, e0), _cross(w, _matvec(i0, w)))
-        body0 = (m0, (0.0, 0.0, 0.0), i0, _scaled(m0, g_b), tau0, w, (None, None))
-
-        # Link 1: rod centre at o1 + Q1 (0, 0, -L1/2), Q1 = Rx(theta1).
-        ex = (1.0, 0.0, 0.0)
-        h1 = 0.5 * self._l1
-        d1 = (0.0, h1 * s1, -h1 * c1)  # r1 - o1
-        r1 = (0.0, d1[1], -self._l0 + d1[2])
-        s11 = (0.0, -d1[2], d1[1])  # ex x d1
-        r1dot = _scaled(t1d, s11)
-        r1dd0 = (0.0, -t1d * r1dot[2], t1d * r1dot[1])  # t1d ex x r1dot
-        # a0 = e0 x r + w x (w x r) + 2 w x rdot + rdd0, with the two w x terms merged.
-        wr1 = _cross(w, r1)
-        a10 = _add3(_cross(e0, r1), _cross(w, (wr1[0] + 2.0 * r1dot[0], wr1[1] + 2.0 * r1dot[1],
-                                               wr1[2] + 2.0 * r1dot[2])), r1dd0)
-        om1r = (t1d, 0.0, 0.0)
-        om1 = (w[0] + t1d, w[1], w[2])
-        alpha10 = _add(e0, _cross(w, om1r))
-        ia, ic = self._i1
-        i1b = ((ia, 0.0, 0.0),
-               (0.0, ia * c1 * c1 + ic * s1 * s1, (ia - ic) * c1 * s1),
-               (0.0, (ia - ic) * c1 * s1, ia * s1 * s1 + ic * c1 * c1))
-        m1 = self._m1
-        tau1 = _add(_matvec(i1b, alpha10), _cross(om1, _matvec(i1b, om1)))
-        body1 = (m1, r1, i1b, _scaled(m1, _add(a10, g_b)), tau1, om1, ((s11, ex), None))
-
-        # Link 2 (+ payload): centre at o2 + Q2 c2, Q2 = Rx(theta1) Ry(theta2).
-        l1 = self._l1
-        e1 = (0.0, l1 * s1, -l1 * c1)  # o2 - o1
-        q2 = ((c2, 0.0, s2), (s1 * s2, c1, -s1 * c2), (-c1 * s2, s1, c1 * c2))
-        d2 = _matvec(q2, self._c2)  # r2 - o2
-        r2 = (d2[0], e1[1] + d2[1], -self._l0 + e1[2] + d2[2])
-        a2 = (0.0, c1, s1)  # joint-2 axis y1 in body axes
-        s21 = (0.0, -(e1[2] + d2[2]), e1[1] + d2[1])  # ex x (r2 - o1)
-        s22 = _cross(a2, d2)
-        r2dot = _add(_scaled(t1d, s21), _scaled(t2d, s22))
-        om2r = (t1d, t2d * c1, t2d * s1)
-        om2rdot0 = (0.0, -t1d * t2d * s1, t1d * t2d * c1)  # t1d t2d (ex x a2)
+        k = StateTerms()
+        k.sf, k.cf, k.st, k.ct = sf, cf, st, ct
+        k.R = ((cp * ct, cp * st * sf - sp * cf, cp * st * cf + sp * sf),
+               (sp * ct, sp * st * sf + cp * cf, sp * st * cf - cp * sf),
+               (-st, ct * sf, ct * cf))
+        # Body rates w = E eul_dot and e0 = Edot eul_dot, the part of w_dot with qdd = 0.
+        wx, wy, wz = fd - pd * st, td * cf + pd * ct * sf, -td * sf + pd * ct * cf
+        k.w = (wx, wy, wz)
+        ex0 = -ct * td * pd
+        ey0 = -sf * fd * td + (-st * sf * td + ct * cf * fd) * pd
+        ez0 = -cf * fd * td + (-st * cf * td - ct * sf * fd) * pd
         t1d2 = t1d * t1d
-        r2dd0 = _add3((0.0, -t1d2 * e1[1], -t1d2 * e1[2]),  # om1r x (om1r x e1), om1r = t1d ex
-                      _cross(om2rdot0, d2), _cross(om2r, _cross(om2r, d2)))
-        wr2 = _cross(w, r2)
-        a20 = _add3(_cross(e0, r2), _cross(w, (wr2[0] + 2.0 * r2dot[0], wr2[1] + 2.0 * r2dot[1],
-                                               wr2[2] + 2.0 * r2dot[2])), r2dd0)
-        om2 = (w[0] + om2r[0], w[1] + om2r[1], w[2] + om2r[2])
-        alpha20 = _add3(e0, _cross(w, om2r), om2rdot0)
-        i2b = _rotate_inertia(q2, self._i2)
+        l0 = self._l0
+
+        # Body 0: centre of mass at the body centre, so only its rotation has velocity products.
+        i0 = self._i0
+        tau0 = _euler_moment(i0, (ex0, ey0, ez0), (wx, wy, wz))
+
+        # Link 1: rod centre at o1 + Rx(theta1) (0, 0, -L1/2), o1 = (0, 0, -L0); r1x = 0.
+        m1 = self._m1
+        h1 = 0.5 * self._l1
+        d1y, d1z = h1 * s1, -h1 * c1  # r1 - o1
+        r1y, r1z = d1y, d1z - l0
+        s11y, s11z = -d1z, d1y  # s11 = ex x (r1 - o1), partial velocity of theta1_dot
+        # a0 = e0 x r + w x (w x r + 2 rdot) + rdd0, rdot = t1d s11, rdd0 = -t1d^2 (r1 - o1).
+        px, py, pz = wy * r1z - wz * r1y, -wx * r1z + 2.0 * t1d * s11y, wx * r1y + 2.0 * t1d * s11z
+        a1 = (ey0 * r1z - ez0 * r1y + wy * pz - wz * py,
+              -ex0 * r1z + wz * px - wx * pz - t1d2 * d1y,
+              ex0 * r1y + wx * py - wy * px - t1d2 * d1z)
+        ia, ic = self._i1  # rod inertia: transverse, axial (along z1)
+        i1 = (ia, 0.0, 0.0, ia * c1 * c1 + ic * s1 * s1, (ia - ic) * c1 * s1, ia * s1 * s1 + ic * c1 * c1)
+        om1 = (wx + t1d, wy, wz)
+        tau1 = _euler_moment(i1, (ex0, ey0 + t1d * wz, ez0 - t1d * wy), om1)  # alpha0 = e0 + w x t1d ex
+        f1 = (m1 * a1[0], m1 * a1[1], m1 * a1[2])
+        r1 = (0.0, r1y, r1z)
+        s11 = (0.0, s11y, s11z)
+
+        # Link 2 (+ payload): centre at o2 + Q2 c2, Q2 = Rx(theta1) Ry(theta2), o2 = o1 + e1.
         m2 = self._m2
-        tau2 = _add(_matvec(i2b, alpha20), _cross(om2, _matvec(i2b, om2)))
-        body2 = (m2, r2, i2b, _scaled(m2, _add(a20, g_b)), tau2, om2, ((s21, ex), (s22, a2)))
+        l1 = self._l1
+        e1y, e1z = l1 * s1, -l1 * c1
+        q2 = ((c2, 0.0, s2), (s1 * s2, c1, -s1 * c2), (-c1 * s2, s1, c1 * c2))
+        cx, cy, cz = self._c2
+        d2x, d2y, d2z = c2 * cx + s2 * cz, s1 * s2 * cx + c1 * cy - s1 * c2 * cz, -c1 * s2 * cx + s1 * cy + c1 * c2 * cz
+        r2 = (d2x, e1y + d2y, e1z + d2z - l0)
+        a2 = (0.0, c1, s1)  # joint-2 axis y1 in body axes
+        s21 = (0.0, -(e1z + d2z), e1y + d2y)  # ex x (r2 - o1)
+        s22 = (c1 * d2z - s1 * d2y, s1 * d2x, -c1 * d2x)  # a2 x (r2 - o2)
+        vx, vy, vz = t2d * s22[0], t1d * s21[1] + t2d * s22[1], t1d * s21[2] + t2d * s22[2]  # r2dot
+        kk = t1d * t2d
+        # om2r = t1d ex + t2d a2 (arm's own rotation); om2rdot0 = t1d t2d (ex x a2) = kk (0, -s1, c1).
+        ox, oy, oz = t1d, t2d * c1, t2d * s1
+        ux, uy, uz = oy * d2z - oz * d2y, oz * d2x - ox * d2z, ox * d2y - oy * d2x  # om2r x d2
+        # rdd0 = -t1d^2 e1 + om2rdot0 x d2 + om2r x (om2r x d2)
+        rddx = -kk * s1 * d2z - kk * c1 * d2y + oy * uz - oz * uy
+        rddy = -t1d2 * e1y + kk * c1 * d2x + oz * ux - ox * uz
+        rddz = -t1d2 * e1z + kk * s1 * d2x + ox * uy - oy * ux
+        r2x, r2y, r2z = r2
+        px, py, pz = wy * r2z - wz * r2y + 2.0 * vx, wz * r2x - wx * r2z + 2.0 * vy, wx * r2y - wy * r2x + 2.0 * vz
+        a2acc = (ey0 * r2z - ez0 * r2y + wy * pz - wz * py + rddx,
+                 ez0 * r2x - ex0 * r2z + wz * px - wx * pz + rddy,
+                 ex0 * r2y - ey0 * r2x + wx * py - wy * px + rddz)
+        (i00, i01, i02), (_, i11, i12), (_, _, i22) = _rotate_inertia(q2, self._i2)
+        i2 = (i00, i01, i02, i11, i12, i22)
+        om2 = (wx + ox, wy + oy, wz + oz)
+        # alpha0 = e0 + w x om2r + om2rdot0
+        alpha2 = (ex0 + wy * oz - wz * oy, ey0 + wz * ox - wx * oz - kk * s1, ez0 + wx * oy - wy * ox + kk * c1)
+        tau2 = _euler_moment(i2, alpha2, om2)
+        f2 = (m2 * a2acc[0], m2 * a2acc[1], m2 * a2acc[2])
 
-        out.bodies = (body0, body1, body2)
-        return out
+        # --- M_u blocks (parallel-axis theorem to the body centre) ---
+        mt = self._m0 + m1 + m2
+        mcx, mcy, mcz = m2 * r2x, m1 * r1y + m2 * r2y, m1 * r1z + m2 * r2z
+        io = (i0[0] + i1[0] + i2[0] + m1 * (r1y * r1y + r1z * r1z) + m2 * (r2y * r2y + r2z * r2z),
+              i0[1] + i2[1] - m2 * r2x * r2y,
+              i0[2] + i2[2] - m2 * r2x * r2z,
+              i0[3] + i1[3] + i2[3] + m1 * r1z * r1z + m2 * (r2x * r2x + r2z * r2z),
+              i0[4] + i1[4] + i2[4] - m1 * r1y * r1z - m2 * r2y * r2z,
+              i0[5] + i1[5] + i2[5] + m1 * r1y * r1y + m2 * (r2x * r2x + r2y * r2y))
+        # Joint columns: linear sum m s_ij, angular sum m r x s_ij + I a_j, joint-joint block.
+        lin1 = (0.0, m1 * s11y + m2 * s21[1], m1 * s11z + m2 * s21[2])
+        lin2 = (m2 * s22[0], m2 * s22[1], m2 * s22[2])
+        ang1 = (m1 * (r1y * s11z - r1z * s11y) + m2 * (r2y * s21[2] - r2z * s21[1]) + i1[0] + i2[0],
+                -m2 * r2x * s21[2] + i2[1],
+                m2 * r2x * s21[1] + i2[2])  # r1x = s11x = s21x = 0, I1 ex = (ia, 0, 0)
+        i2a2 = _sym_matvec(i2, a2)
+        ang2 = (m2 * (r2y * s22[2] - r2z * s22[1]) + i2a2[0],
+                m2 * (r2z * s22[0] - r2x * s22[2]) + i2a2[1],
+                m2 * (r2x * s22[1] - r2y * s22[0]) + i2a2[2])
+        jj = (m1 * (s11y * s11y + s11z * s11z) + m2 * (s21[1] * s21[1] + s21[2] * s21[2]) + i1[0] + i2[0],
+              m2 * (s21[1] * s22[1] + s21[2] * s22[2]) + i2a2[0],
+              m2 * (s22[0] * s22[0] + s22[1] * s22[1] + s22[2] * s22[2]) + a2[1] * i2a2[1] + a2[2] * i2a2[2])
+        k.mt, k.mc, k.inertia_o = mt, (mcx, mcy, mcz), io
+        k.lin, k.ang, k.jj = (lin1, lin2), (ang1, ang2), jj
 
-    def _mass_matrix_u(self, k: _Bodies) -> np.ndarray:
-        """M_u: the mass matrix for the body speeds u (depends on theta1, theta2 and the payload).
+        # --- h'_u: sum Jv^T m a0 + Jw^T tau ---
+        k.h = (f1[0] + f2[0], f1[1] + f2[1], f1[2] + f2[2],
+               tau0[0] + tau1[0] + tau2[0] + r1y * f1[2] - r1z * f1[1] + r2y * f2[2] - r2z * f2[1],
+               tau0[1] + tau1[1] + tau2[1] + r1z * f1[0] + r2z * f2[0] - r2x * f2[2],
+               tau0[2] + tau1[2] + tau2[2] - r1y * f1[0] + r2x * f2[1] - r2y * f2[0],
+               s11y * f1[1] + s11z * f1[2] + s21[1] * f2[1] + s21[2] * f2[2] + tau1[0] + tau2[0],
+               s22[0] * f2[0] + s22[1] * f2[1] + s22[2] * f2[2] + a2[1] * tau2[1] + a2[2] * tau2[2])
 
-        Blocks: total mass; first moment m c (c the system centre of mass in body
-        axes); composite inertia about the body centre; joint columns.
-        Plain-float arithmetic: a few numpy calls on 3-vectors would cost more.
+        # --- S = D - B^T B / m_t (B = [-[m c]x, lin1, lin2]): the 5x5 about the system centre of mass ---
+        inv = 1.0 / mt
+        cc = (mcx * mcx + mcy * mcy + mcz * mcz) * inv
+        jl1 = (mcy * lin1[2] - mcz * lin1[1], mcz * lin1[0] - mcx * lin1[2], mcx * lin1[1] - mcy * lin1[0])
+        jl2 = (mcy * lin2[2] - mcz * lin2[1], mcz * lin2[0] - mcx * lin2[2], mcx * lin2[1] - mcy * lin2[0])
+        s_xx, s_xy, s_xz = io[0] - cc + mcx * mcx * inv, io[1] + mcx * mcy * inv, io[2] + mcx * mcz * inv
+        s_yy, s_yz, s_zz = io[3] - cc + mcy * mcy * inv, io[4] + mcy * mcz * inv, io[5] - cc + mcz * mcz * inv
+        s_x1, s_y1, s_z1 = ang1[0] - jl1[0] * inv, ang1[1] - jl1[1] * inv, ang1[2] - jl1[2] * inv
+        s_x2, s_y2, s_z2 = ang2[0] - jl2[0] * inv, ang2[1] - jl2[1] * inv, ang2[2] - jl2[2] * inv
+        s_11 = jj[0] - (lin1[0] * lin1[0] + lin1[1] * lin1[1] + lin1[2] * lin1[2]) * inv
+        s_12 = jj[1] - (lin1[0] * lin2[0] + lin1[1] * lin2[1] + lin1[2] * lin2[2]) * inv
+        s_22 = jj[2] - (lin2[0] * lin2[0] + lin2[1] * lin2[1] + lin2[2] * lin2[2]) * inv
+        try:
+            k.chol = _cholesky5([[s_xx], [s_xy, s_yy], [s_xz, s_yz, s_zz], [s_x1, s_y1, s_z1, s_11],
+                                [s_x2, s_y2, s_z2, s_12, s_22]])
+        except (ValueError, ZeroDivisionError):
+            raise ArithmeticError(f"mass matrix not positive definite at q={list(q)}") from None
+        k.arm = ((m1, r1, i1, f1, tau1, ((s11, (1.0, 0.0, 0.0)), None)),
+                 (m2, r2, i2, f2, tau2, ((s21, (1.0, 0.0, 0.0)), (s22, a2))))
+        return k
+
+    # --- solving for the accelerations -------------------------------------------------
+    def body_accelerations(self, k: StateTerms, rotor_speeds: Sequence[float],
+                           joint_torques: Sequence[float]) -> Tuple[float, ...]:
+        """y' = T qdd + (g R^T e_z, 0, 0, 0, 0, 0): M_u y' = Q_u - h'_u for these inputs (8 floats).
+
+        Linear part: acceleration of the body centre plus gravity, body axes (what
+        an accelerometer there reads); angular part E eul_dd; joint accelerations.
         """
-        mt = 0.0
-        mcx = mcy = mcz = 0.0
-        ixx = ixy = ixz = iyy = iyz = izz = 0.0
-        lin = [[0.0, 0.0, 0.0], [0.0, 0.0, 0.0]]  # sum m s_ij (joint j, linear rows)
-        ang = [[0.0, 0.0, 0.0], [0.0, 0.0, 0.0]]  # sum m r x s_ij + I a_j (angular rows)
-        jj = [[0.0, 0.0], [0.0, 0.0]]
-        for m, r, i_b, _, _, _, joints in k.bodies:
-            rx, ry, rz = r
-            mt += m
-            mcx += m * rx
-            mcy += m * ry
-            mcz += m * rz
-            ixx += i_b[0][0] + m * (ry * ry + rz * rz)  # parallel-axis theorem to the body centre
-            iyy += i_b[1][1] + m * (rx * rx + rz * rz)
-            izz += i_b[2][2] + m * (rx * rx + ry * ry)
-            ixy += i_b[0][1] - m * rx * ry
-            ixz += i_b[0][2] - m * rx * rz
-            iyz += i_b[1][2] - m * ry * rz
-            for j in (0, 1):
-                col = joints[j]
-                if col is None:
-                    continue
-                s, axis = col
-                ms = (m * s[0], m * s[1], m * s[2])
-                rs = _cross(r, ms)
-                ia = _matvec(i_b, axis)
-                lj, aj = lin[j], ang[j]
-                for c in (0, 1, 2):
-                    lj[c] += ms[c]
-                    aj[c] += rs[c] + ia[c]
-                for kk in (0, 1):
-                    other = joints[kk]
-                    if other is not None:
-                        jj[j][kk] += _dot(ms, other[0]) + _dot(ia, other[1])
-        l0, l1 = lin
-        a0, a1 = ang
-        return np.array([
-            [mt, 0.0, 0.0, 0.0, mcz, -mcy, l0[0], l1[0]],
-            [0.0, mt, 0.0, -mcz, 0.0, mcx, l0[1], l1[1]],
-            [0.0, 0.0, mt, mcy, -mcx, 0.0, l0[2], l1[2]],
-            [0.0, -mcz, mcy, ixx, ixy, ixz, a0[0], a1[0]],
-            [mcz, 0.0, -mcx, ixy, iyy, iyz, a0[1], a1[1]],
-            [-mcy, mcx, 0.0, ixz, iyz, izz, a0[2], a1[2]],
-            [l0[0], l0[1], l0[2], a0[0], a0[1], a0[2], jj[0][0], jj[0][1]],
-            [l1[0], l1[1], l1[2], a1[0], a1[1], a1[2], jj[1][0], jj[1][1]]])
+        o1, o2, o3, o4 = rotor_speeds
+        b, d = self._b, self._d
+        w1, w2, w3, w4 = o1 * o1, o2 * o2, o3 * o3, o4 * o4
+        h_r = self._ir * (o1 - o2 + o3 - o4)  # rotors' angular momentum along +z_body, eq. (14)
+        h = k.h
+        wx, wy, _ = k.w
+        # Q_u - h'_u; -w x (0, 0, h_r) = (-w_y h_r, w_x h_r, 0) is the rotor gyroscopic moment.
+        bvx, bvy, bvz = -h[0], -h[1], b * (w1 + w2 + w3 + w4) - h[2]  # thrust, eq. (10)
+        r0 = d * b * (w4 - w2) - wy * h_r - h[3]  # eq. (11)
+        r1 = d * b * (w3 - w1) + wx * h_r - h[4]  # eq. (12)
+        r2 = self._kd * (-w1 + w2 - w3 + w4) - h[5]  # eq. (13)
+        r3 = joint_torques[0] - h[6]
+        r4 = joint_torques[1] - h[7]
+        # Eliminate the linear rows: rhs_r = b_r - B^T b_v / m_t.
+        inv = 1.0 / k.mt
+        cx, cy, cz = k.mc
+        (l1x, l1y, l1z), (l2x, l2y, l2z) = k.lin
+        r0 -= (cy * bvz - cz * bvy) * inv
+        r1 -= (cz * bvx - cx * bvz) * inv
+        r2 -= (cx * bvy - cy * bvx) * inv
+        r3 -= (l1x * bvx + l1y * bvy + l1z * bvz) * inv
+        r4 -= (l2x * bvx + l2y * bvy + l2z * bvz) * inv
+        yax, yay, yaz, yj1, yj2 = _cholesky5_solve(k.chol, (r0, r1, r2, r3, r4))
+        # Back to the linear rows: m_t y_v = b_v - B y_r, B y_r = y_w x (m c) + lin1 yj1 + lin2 yj2.
+        return ((bvx - (yay * cz - yaz * cy) - l1x * yj1 - l2x * yj2) * inv,
+                (bvy - (yaz * cx - yax * cz) - l1y * yj1 - l2y * yj2) * inv,
+                (bvz - (yax * cy - yay * cx) - l1z * yj1 - l2z * yj2) * inv,
+                yax, yay, yaz, yj1, yj2)
 
-    @staticmethod
-    def _bias_u(k: _Bodies) -> np.ndarray:
-        h = [0.0] * 8
-        for _, r, _, f, tau, _, joints in k.bodies:
-            rf = _cross(r, f)
-            for a in range(3):
-                h[a] += f[a]
-                h[3 + a] += rf[a] + tau[a]
-            for j, col in enumerate(joints):
-                if col is not None:
-                    h[6 + j] += _dot(col[0], f) + _dot(col[1], tau)
-        return np.array(h)
-
-    @staticmethod
-    def _speed_map(k: _Bodies) -> np.ndarray:
-        """T(q): u = T qd, block-diag(R^T, E, 1, 1)."""
-        t = np.eye(8)
-        t[0:3, 0:3] = np.array(k.R).T
-        t[3:6, 3:6] = k.E
-        return t
-
-    # --- public model --------------------------------------------------------------
-    def mass_matrix(self, q: Sequence[float]) -> np.ndarray:
-        """M(q) (8, 8) for qd = (Xdot, Ydot, Zdot, phi_dot, theta_dot, psi_dot, theta1_dot, theta2_dot)."""
-        k = self._bodies(q, np.zeros(8))
-        t = self._speed_map(k)
-        return t.T @ self._mass_matrix_u(k) @ t
-
-    def bias(self, q: Sequence[float], qd: Sequence[float]) -> np.ndarray:
-        """h(q, qd) (8,): Coriolis, centrifugal, gyroscopic and gravity terms (M qdd + h = Q)."""
-        k = self._bodies(q, qd)
-        return self._speed_map(k).T @ self._bias_u(k)
-
-    def generalized_forces(self, q: Sequence[float], qd: Sequence[float], rotor_speeds: Sequence[float],
-                           joint_torques: Sequence[float]) -> np.ndarray:
-        """Q (8,) of the rotor and joint inputs."""
-        k = self._bodies(q, qd)
-        return self._speed_map(k).T @ self._forces_u(k, rotor_speeds, joint_torques)
-
-    def _forces_u(self, k: _Bodies, rotor_speeds, joint_torques) -> np.ndarray:
-        thrust, ta1, ta2, ta3, omega_bar = rotor_wrench(self.params, rotor_speeds)
-        h_r = self._ir * omega_bar  # rotors' angular momentum along +z_body, kg m^2/s
-        w = k.w
-        # -w x (0, 0, h_r) = (-w_y h_r, w_x h_r, 0): rotor gyroscopic moment on the body.
-        return np.array([0.0, 0.0, thrust, ta1 - w[1] * h_r, ta2 + w[0] * h_r, ta3,
-                         joint_torques[0], joint_torques[1]])
+    def qdd_from_body_accelerations(self, k: StateTerms, y: Sequence[float]) -> Tuple[float, ...]:
+        """qdd (8 floats) from y': Xdd = R y'_lin - g e_z, eul_dd = E^-1 y_ang."""
+        (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = k.R
+        yl0, yl1, yl2, ya0, ya1, ya2, yj0, yj1 = y
+        sf, cf, st, ct = k.sf, k.cf, k.st, k.ct
+        yaw = (sf * ya1 + cf * ya2) / ct
+        return (r00 * yl0 + r01 * yl1 + r02 * yl2,
+                r10 * yl0 + r11 * yl1 + r12 * yl2,
+                r20 * yl0 + r21 * yl1 + r22 * yl2 - self._g,
+                ya0 + yaw * st,
+                cf * ya1 - sf * ya2,
+                yaw,
+                yj0, yj1)
 
     def accelerations(self, q: Sequence[float], qd: Sequence[float], rotor_speeds: Sequence[float],
                       joint_torques: Sequence[float]) -> np.ndarray:
         """qdd (8,) from M qdd = Q - h."""
         q = q.tolist() if isinstance(q, np.ndarray) else [float(x) for x in q]
         qd = qd.tolist() if isinstance(qd, np.ndarray) else [float(x) for x in qd]
-        k = self._bodies(q, qd)
-        # M_u is symmetric positive definite (a sum of body inertias): Cholesky solve.
-        _, y, info = dposv(self._mass_matrix_u(k), self._forces_u(k, rotor_speeds, joint_torques)
-                           - self._bias_u(k))
-        if info != 0:
-            raise ArithmeticError(f"mass matrix not positive definite at q={q} (LAPACK dposv info={info})")
-        return self._qdd_from_y(k, q[3], y)
+        k = self.prepare(q, qd)
+        y = self.body_accelerations(k, [float(x) for x in rotor_speeds], [float(x) for x in joint_torques])
+        return np.array(self.qdd_from_body_accelerations(k, y))
 
-    @staticmethod
-    def _qdd_from_y(k: _Bodies, phi: float, y: np.ndarray) -> np.ndarray:
-        """Invert y = T qdd: Xdd = R y_lin, eul_dd = E^-1 y_ang."""
-        r = k.R
-        yl0, yl1, yl2, ya0, ya1, ya2, yj0, yj1 = y.tolist()
-        cf, sf = math.cos(phi), math.sin(phi)
-        ct = k.c_theta
-        st = -r[2][0]
-        return np.array([
-            r[0][0] * yl0 + r[0][1] * yl1 + r[0][2] * yl2,
-            r[1][0] * yl0 + r[1][1] * yl1 + r[1][2] * yl2,
-            r[2][0] * yl0 + r[2][1] * yl1 + r[2][2] * yl2,
-            ya0 + (sf * ya1 + cf * ya2) * st / ct,
-            cf * ya1 - sf * ya2,
-            (sf * ya1 + cf * ya2) / ct,
-            yj0, yj1])
+    # --- the arm's action on the quadrotor -----------------------------------------------
+    def arm_wrench(self, k: StateTerms, y: Sequence[float]) -> Tuple[tuple, tuple]:
+        """(F_mq world, M_mq body axes about the body centre) from the terms and y' (see interaction_wrench)."""
+        yvx, yvy, yvz, yax, yay, yaz, yj1, yj2 = y
+        fx = fy = fz = mx = my = mz = 0.0
+        for m, (rx, ry, rz), inertia, f0, tau0, joints in k.arm:
+            # y' carries gravity, so m (lin + a0) is m (a + g e_z): what the quadrotor must supply.
+            lx, ly, lz = yvx + yay * rz - yaz * ry, yvy + yaz * rx - yax * rz, yvz + yax * ry - yay * rx
+            gx, gy, gz = yax, yay, yaz
+            for col, yj in zip(joints, (yj1, yj2)):
+                if col is not None:
+                    (sx, sy, sz), (ex, ey, ez) = col
+                    lx, ly, lz = lx + yj * sx, ly + yj * sy, lz + yj * sz
+                    gx, gy, gz = gx + yj * ex, gy + yj * ey, gz + yj * ez
+            bx, by, bz = m * lx + f0[0], m * ly + f0[1], m * lz + f0[2]
+            tx, ty, tz = _sym_matvec(inertia, (gx, gy, gz))  # I alpha (+ tau0: I alpha0 + Omega x I Omega)
+            fx, fy, fz = fx - bx, fy - by, fz - bz
+            mx -= ry * bz - rz * by + tx + tau0[0]
+            my -= rz * bx - rx * bz + ty + tau0[1]
+            mz -= rx * by - ry * bx + tz + tau0[2]
+        (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = k.R
+        return ((r00 * fx + r01 * fy + r02 * fz, r10 * fx + r11 * fy + r12 * fz, r20 * fx + r21 * fy + r22 * fz),
+                (mx, my, mz))
 
     def interaction_wrench(self, q: Sequence[float], qd: Sequence[float],
                            qdd: Sequence[float]) -> Tuple[np.ndarray, np.ndarray]:
@@ -376,33 +446,88 @@ class QuadManipulatorDynamics:
         sum_i m_i (a_i + g e_z) and the matching moment; the arm returns the
         opposite. These are the paper's F_mq^I and M_mq^B of eqs. (4)-(9).
         """
-        k = self._bodies([float(x) for x in q], [float(x) for x in qd])
-        y = self._speed_map(k) @ np.asarray(qdd, dtype=float)
-        y_lin, y_ang, jdd = tuple(y[0:3]), tuple(y[3:6]), (float(y[6]), float(y[7]))
-        force = [0.0, 0.0, 0.0]
-        moment = [0.0, 0.0, 0.0]
-        for m, r, i_b, f, tau, _, joints in k.bodies[1:]:
-            lin = _add(y_lin, _cross(y_ang, r))
-            ang = y_ang
-            for j, col in enumerate(joints):
-                if col is not None:
-                    lin = _add(lin, _scaled(jdd[j], col[0]))
-                    ang = _add(ang, _scaled(jdd[j], col[1]))
-            f_total = _add(_scaled(m, lin), f)  # m (a + g e_z), body axes
-            tau_total = _add(_matvec(i_b, ang), tau)  # I alpha + Omega x I Omega
-            rf = _cross(r, f_total)
-            for a in range(3):
-                force[a] -= f_total[a]
-                moment[a] -= rf[a] + tau_total[a]
-        return np.array(k.R) @ np.array(force), np.array(moment)
+        k = self.prepare([float(x) for x in q], [float(x) for x in qd])
+        xdd, ydd, zdd, fdd, tdd, pdd, j1, j2 = (float(x) for x in qdd)
+        (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = k.R
+        zdd += self._g  # y'_lin = R^T (Xdd + g e_z)
+        sf, cf, st, ct = k.sf, k.cf, k.st, k.ct
+        y = (r00 * xdd + r10 * ydd + r20 * zdd, r01 * xdd + r11 * ydd + r21 * zdd, r02 * xdd + r12 * ydd + r22 * zdd,
+             fdd - st * pdd, cf * tdd + ct * sf * pdd, -sf * tdd + ct * cf * pdd,  # E eul_dd
+             j1, j2)
+        force, moment = self.arm_wrench(k, y)
+        return np.array(force), np.array(moment)
+
+    # --- the matrices of M qdd + h = Q (tests, diagnostics, controllers' checks) ----------
+    @staticmethod
+    def _mass_matrix_u(k: StateTerms) -> np.ndarray:
+        """M_u: the mass matrix for the body speeds u (depends on theta1, theta2 and the payload).
+
+        Blocks: total mass; first moment m c (c the system centre of mass in body
+        axes); composite inertia about the body centre; joint columns.
+        """
+        mt, (mcx, mcy, mcz), (ixx, ixy, ixz, iyy, iyz, izz) = k.mt, k.mc, k.inertia_o
+        l0, l1 = k.lin
+        a0, a1 = k.ang
+        j00, j01, j11 = k.jj
+        return np.array([
+            [mt, 0.0, 0.0, 0.0, mcz, -mcy, l0[0], l1[0]],
+            [0.0, mt, 0.0, -mcz, 0.0, mcx, l0[1], l1[1]],
+            [0.0, 0.0, mt, mcy, -mcx, 0.0, l0[2], l1[2]],
+            [0.0, -mcz, mcy, ixx, ixy, ixz, a0[0], a1[0]],
+            [mcz, 0.0, -mcx, ixy, iyy, iyz, a0[1], a1[1]],
+            [-mcy, mcx, 0.0, ixz, iyz, izz, a0[2], a1[2]],
+            [l0[0], l0[1], l0[2], a0[0], a0[1], a0[2], j00, j01],
+            [l1[0], l1[1], l1[2], a1[0], a1[1], a1[2], j01, j11]])
+
+    def _bias_u(self, k: StateTerms) -> np.ndarray:
+        """h_u with gravity: h'_u + M_u[:, 0:3] g R^T e_z."""
+        g_b = self._g * np.array(k.R[2])  # g R^T e_z
+        return np.array(k.h) + self._mass_matrix_u(k)[:, 0:3] @ g_b
+
+    @staticmethod
+    def _speed_map(k: StateTerms) -> np.ndarray:
+        """T(q): u = T qd, block-diag(R^T, E, 1, 1)."""
+        t = np.eye(8)
+        t[0:3, 0:3] = np.array(k.R).T
+        sf, cf, st, ct = k.sf, k.cf, k.st, k.ct
+        t[3:6, 3:6] = ((1.0, 0.0, -st), (0.0, cf, ct * sf), (0.0, -sf, ct * cf))
+        return t
+
+    def _prepare_any(self, q: Sequence[float], qd: Optional[Sequence[float]] = None) -> StateTerms:
+        return self.prepare([float(x) for x in q], [0.0] * 8 if qd is None else [float(x) for x in qd])
+
+    def mass_matrix(self, q: Sequence[float]) -> np.ndarray:
+        """M(q) (8, 8) for qd = (Xdot, Ydot, Zdot, phi_dot, theta_dot, psi_dot, theta1_dot, theta2_dot)."""
+        k = self._prepare_any(q)
+        t = self._speed_map(k)
+        return t.T @ self._mass_matrix_u(k) @ t
+
+    def bias(self, q: Sequence[float], qd: Sequence[float]) -> np.ndarray:
+        """h(q, qd) (8,): Coriolis, centrifugal, gyroscopic and gravity terms (M qdd + h = Q)."""
+        k = self._prepare_any(q, qd)
+        return self._speed_map(k).T @ self._bias_u(k)
+
+    def generalized_forces(self, q: Sequence[float], qd: Sequence[float], rotor_speeds: Sequence[float],
+                           joint_torques: Sequence[float]) -> np.ndarray:
+        """Q (8,) of the rotor and joint inputs."""
+        k = self._prepare_any(q, qd)
+        return self._speed_map(k).T @ self._forces_u(k, rotor_speeds, joint_torques)
+
+    def _forces_u(self, k: StateTerms, rotor_speeds, joint_torques) -> np.ndarray:
+        thrust, ta1, ta2, ta3, omega_bar = rotor_wrench(self.params, rotor_speeds)
+        h_r = self._ir * omega_bar  # rotors' angular momentum along +z_body, kg m^2/s
+        w = k.w
+        # -w x (0, 0, h_r) = (-w_y h_r, w_x h_r, 0): rotor gyroscopic moment on the body.
+        return np.array([0.0, 0.0, thrust, ta1 - w[1] * h_r, ta2 + w[0] * h_r, ta3,
+                         joint_torques[0], joint_torques[1]])
 
     # --- energies and momenta (for tests and diagnostics) ---------------------------------
-    def _speeds(self, k: _Bodies, qd: Sequence[float]) -> np.ndarray:
+    def _speeds(self, k: StateTerms, qd: Sequence[float]) -> np.ndarray:
         return self._speed_map(k) @ np.asarray(qd, dtype=float)
 
     def kinetic_energy(self, q: Sequence[float], qd: Sequence[float]) -> float:
         """0.5 qd^T M(q) qd, J (rigid bodies; the rotors' spin energy is not part of the model)."""
-        k = self._bodies(q, qd)
+        k = self._prepare_any(q, qd)
         u = self._speeds(k, qd)
         return 0.5 * float(u @ self._mass_matrix_u(k) @ u)
 
@@ -412,15 +537,12 @@ class QuadManipulatorDynamics:
 
     def center_of_mass(self, q: Sequence[float]) -> np.ndarray:
         """System centre of mass, world frame, m."""
-        k = self._bodies(q, np.zeros(8))
-        mc = np.zeros(3)
-        for m, r, *_ in k.bodies:
-            mc += m * np.array(r)
-        return np.asarray(q[0:3], dtype=float) + np.array(k.R) @ mc / self.total_mass
+        k = self._prepare_any(q)
+        return np.asarray(q[0:3], dtype=float) + np.array(k.R) @ np.array(k.mc) / self.total_mass
 
     def linear_momentum(self, q: Sequence[float], qd: Sequence[float]) -> np.ndarray:
         """Total linear momentum, world frame, kg m/s."""
-        k = self._bodies(q, qd)
+        k = self._prepare_any(q, qd)
         return np.array(k.R) @ (self._mass_matrix_u(k)[0:3] @ self._speeds(k, qd))
 
     def angular_momentum(self, q: Sequence[float], qd: Sequence[float]) -> np.ndarray:
@@ -428,16 +550,28 @@ class QuadManipulatorDynamics:
 
         The rotors' spin momentum Ir Omega_bar z_body is not included (zero with rotors at rest).
         """
-        k = self._bodies(q, qd)
+        k = self._prepare_any(q, qd)
         m_u = self._mass_matrix_u(k)
         u = self._speeds(k, qd)
         p_b = m_u[0:3] @ u
         h_o = m_u[3:6] @ u  # about the body centre, body axes
-        c = np.zeros(3)
-        for m, r, *_ in k.bodies:
-            c += m * np.array(r)
-        c /= self.total_mass
+        c = np.array(k.mc) / self.total_mass
         return np.array(k.R) @ (h_o - np.cross(c, p_b))
+
+    def gripper_position(self, q: Sequence[float], rotation=None) -> Tuple[float, float, float]:
+        """World position (m) of the gripper point (0, 0, -L2) of frame 2 (plain floats).
+
+        ``rotation``: R of q if already known (StateTerms.R).
+        """
+        x, y, z, phi, theta, psi, t1, t2 = q
+        (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = \
+            rotation if rotation is not None else rotation_matrix(phi, theta, psi)
+        c1, s1, c2, s2 = math.cos(t1), math.sin(t1), math.cos(t2), math.sin(t2)
+        l1, l2 = self._l1, self.params.link_lengths[1]
+        # o2 - L2 Q2 e_z, Q2 e_z = (s2, -s1 c2, c1 c2), o2 = (0, L1 s1, -L0 - L1 c1)
+        gx, gy, gz = -l2 * s2, l1 * s1 + l2 * s1 * c2, -self._l0 - l1 * c1 - l2 * c1 * c2
+        return (x + r00 * gx + r01 * gy + r02 * gz, y + r10 * gx + r11 * gy + r12 * gz,
+                z + r20 * gx + r21 * gy + r22 * gz)
 
     def body_positions(self, q: Sequence[float]) -> dict:
         """World positions (m) of the body centre, joint 1, joint 2 and the gripper."""

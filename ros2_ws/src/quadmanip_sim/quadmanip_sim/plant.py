@@ -4,6 +4,14 @@
 the applied (clipped) actuator values and the payload. Actuators are held
 constant (zero-order hold) until the next ``apply_actuators``; ``advance``
 integrates in whole RK4 physics steps.
+
+Cost: the state is a plain list of 16 floats (numpy only at the public
+properties), and the input-independent terms of the current state
+(``QuadManipulatorDynamics.prepare``: kinematics, factored mass matrix, bias)
+are kept until the state or the payload changes. So ``observation`` (qdd and
+the arm wrench with the held inputs) and the first RK4 stage of the next
+``advance`` (with the new inputs) share one preparation; the published values
+are exactly those of a fresh evaluation (same arithmetic, same inputs).
 """
 
 from __future__ import annotations
@@ -36,9 +44,11 @@ def _vector(value, name: str, length: int) -> Tuple[float, ...]:
     if isinstance(value, (str, bytes)) or not hasattr(value, "__len__") or len(value) != length:
         raise PlantInputError(f"{name}: expected {length} numbers, got {value!r}")
     try:
-        out = tuple(float(v) for v in value)
+        out = tuple(map(float, value))
     except (TypeError, ValueError):
         raise PlantInputError(f"{name}: expected {length} numbers, got {value!r}") from None
+    if all(map(math.isfinite, out)):  # the common case, checked at C speed
+        return out
     for i, v in enumerate(out):
         if not math.isfinite(v):
             raise PlantInputError(f"{name}[{i}]: must be finite, got {v!r}")
@@ -95,20 +105,21 @@ class Plant:
     def reset(self, initial: Optional[InitialState] = None, payload: Optional[Payload] = None) -> None:
         """Set the state (default: hanging arm at rest at the origin), rotors stopped, zero joint torques."""
         initial = initial if initial is not None else InitialState()
-        self._x = np.array(initial.position + initial.euler + initial.joint_position
-                           + initial.velocity + initial.euler_rates + initial.joint_velocity, dtype=float)
+        self._x = list(initial.position + initial.euler + initial.joint_position
+                       + initial.velocity + initial.euler_rates + initial.joint_velocity)
         self._rotor_speeds = (0.0, 0.0, 0.0, 0.0)
         self._joint_torques = (0.0, 0.0)
         self.dynamics.set_payload(payload)
-        self._qdd = None
+        self._terms = None  # StateTerms of self._x, or None: prepared on first use
+        self._y = None  # body accelerations y' at self._x with the held inputs, or None
 
     @property
     def q(self) -> np.ndarray:
-        return self._x[:8].copy()
+        return np.array(self._x[:8])
 
     @property
     def qd(self) -> np.ndarray:
-        return self._x[8:].copy()
+        return np.array(self._x[8:])
 
     @property
     def payload(self) -> Optional[Payload]:
@@ -130,15 +141,16 @@ class Plant:
         omega = _vector(rotor_speeds, "rotor_speeds", 4)
         torque = _vector(joint_torques, "joint_torques", 2)
         low, high = self.params.rotor_speed_limits
-        omega = tuple(min(max(w, low), high) for w in omega)
-        torque = tuple(min(max(t, lim[0]), lim[1]) for t, lim in zip(torque, self.params.joint_torque_limits))
+        omega = tuple([low if w < low else high if w > high else w for w in omega])
+        torque = tuple([lo if t < lo else hi if t > hi else t
+                        for t, (lo, hi) in zip(torque, self.params.joint_torque_limits)])
         return omega, torque
 
     def apply_actuators(self, rotor_speeds: Sequence[float],
                         joint_torques: Sequence[float]) -> Tuple[Tuple[float, ...], Tuple[float, ...]]:
         """Clip and hold the inputs until the next call; returns the applied values."""
         self._rotor_speeds, self._joint_torques = self.clip_actuators(rotor_speeds, joint_torques)
-        self._qdd = None
+        self._y = None  # the state's terms stay valid: they do not depend on the inputs
         return self._rotor_speeds, self._joint_torques
 
     @property
@@ -150,12 +162,17 @@ class Plant:
         return self._joint_torques
 
     # --- time ------------------------------------------------------------------------
-    def _derivative(self, x: np.ndarray) -> np.ndarray:
-        xl = x.tolist()
-        out = np.empty(16)
-        out[:8] = x[8:]
-        out[8:] = self.dynamics.accelerations(xl[:8], xl[8:], self._rotor_speeds, self._joint_torques)
-        return out
+    def _derivative(self, x: list, terms=None) -> list:
+        """dx/dt = (qd, qdd) with the held inputs; ``terms``: dynamics.prepare of x if already known."""
+        dyn = self.dynamics
+        k = dyn.prepare(x[:8], x[8:]) if terms is None else terms
+        y = dyn.body_accelerations(k, self._rotor_speeds, self._joint_torques)
+        return x[8:] + list(dyn.qdd_from_body_accelerations(k, y))
+
+    def _state_terms(self):
+        if self._terms is None:
+            self._terms = self.dynamics.prepare(self._x[:8], self._x[8:])
+        return self._terms
 
     def substeps(self, duration_s: float) -> int:
         """Number of physics steps in duration_s; error unless it is a whole multiple (1e-9 relative)."""
@@ -172,12 +189,18 @@ class Plant:
         """Integrate duration_s with the held actuators; returns the number of physics steps taken."""
         n = self.substeps(duration_s)
         x, h = self._x, self.physics_step
-        for _ in range(n):
-            x = rk4_step(self._derivative, x, h)
-        if not np.all(np.isfinite(x)):
-            raise PlantDivergedError(f"state not finite after {duration_s} s; last finite state q={self._x[:8].tolist()}")
+        try:
+            # Stage 1 of the first step reuses the current state's terms (e.g. from observation()).
+            x = rk4_step(self._derivative, x, h, k1=self._derivative(x, self._state_terms()))
+            for _ in range(n - 1):
+                x = rk4_step(self._derivative, x, h)
+        except (ArithmeticError, ValueError) as error:  # e.g. 1/cos(theta) at the singularity, cos(inf)
+            raise PlantDivergedError(f"state left the finite numbers within {duration_s} s ({error}); "
+                                     f"last finite state q={self._x[:8]}") from None
+        if not all(map(math.isfinite, x)):
+            raise PlantDivergedError(f"state not finite after {duration_s} s; last finite state q={self._x[:8]}")
         self._x = x
-        self._qdd = None
+        self._terms = self._y = None
         return n
 
     # --- payload --------------------------------------------------------------------------
@@ -192,7 +215,7 @@ class Plant:
         if self.payload is not None:
             raise PayloadStateError(f"pick: already holding a payload of {self.payload.mass} kg; place it first")
         self.dynamics.set_payload(payload)
-        self._qdd = None
+        self._terms = self._y = None  # link 2 changed: M_u and h_u change
 
     def place(self) -> Payload:
         """Release the payload at rest relative to the gripper (qd continuous); returns it."""
@@ -200,21 +223,24 @@ class Plant:
         if payload is None:
             raise PayloadStateError("place: no payload is held")
         self.dynamics.set_payload(None)
-        self._qdd = None
+        self._terms = self._y = None
         return payload
 
     # --- outputs --------------------------------------------------------------------------
+    def _body_accelerations(self):
+        if self._y is None:
+            self._y = self.dynamics.body_accelerations(self._state_terms(), self._rotor_speeds, self._joint_torques)
+        return self._y
+
     def accelerations(self) -> np.ndarray:
         """qdd at the current state with the held actuators (cached until something changes)."""
-        if self._qdd is None:
-            self._qdd = self.dynamics.accelerations(self._x[:8], self._x[8:], self._rotor_speeds,
-                                                    self._joint_torques)
-        return self._qdd.copy()
+        return np.array(self.dynamics.qdd_from_body_accelerations(self._state_terms(), self._body_accelerations()))
 
     def observation(self) -> Observation:
-        x = self._x.tolist()
+        """State k as published; arm_force/arm_moment with qdd from the state and the held (applied) inputs."""
+        x = self._x
         q, qd = x[:8], x[8:]
-        force, moment = self.dynamics.interaction_wrench(q, qd, self.accelerations())
+        force, moment = self.dynamics.arm_wrench(self._state_terms(), self._body_accelerations())
         payload = self.payload
         return Observation(
             position=tuple(q[0:3]),
@@ -228,7 +254,7 @@ class Plant:
             joint_torques=self._joint_torques,
             payload_attached=payload is not None,
             payload_mass=payload.mass if payload is not None else 0.0,
-            arm_force=tuple(force.tolist()),
-            arm_moment=tuple(moment.tolist()),
-            end_effector_position=tuple(self.dynamics.body_positions(q)["gripper"].tolist()),
+            arm_force=force,
+            arm_moment=moment,
+            end_effector_position=self.dynamics.gripper_position(q, self._state_terms().R),
         )
