@@ -57,6 +57,7 @@ class GraphRunOutcome:
     published: Dict[str, int]
     recorded: Dict[str, int]
     vehicle_lost: bool  # the simulator ended the run early: the vehicle was lost (see its log)
+    peak_rss_kb: Dict[str, Optional[int]]  # executable -> peak resident memory sampled just before the stop
 
 
 def _read_counts(path: str, key: str) -> Dict[str, int]:
@@ -170,6 +171,7 @@ def run_graph(config: GraphRunConfig, progress: Optional[Callable[[float, float]
                 progress(latest["t"], time.monotonic() - wall_start)
         wall_time = time.monotonic() - wall_start
     finally:
+        peak_rss = {process.executable: process.peak_rss_kb() for process in processes}
         for process in sorted(processes, key=_stop_rank):
             process.stop(timeout_s=15.0)
         executor.shutdown(timeout_sec=1.0)
@@ -181,7 +183,7 @@ def run_graph(config: GraphRunConfig, progress: Optional[Callable[[float, float]
         published.update(_read_counts(stats(name), "published"))
     return GraphRunOutcome(bag_dir=bag_dir, log_dir=log_dir, sim_time_s=latest["t"], wall_time_s=wall_time,
                            published=published, recorded=_read_counts(stats("recorder"), "recorded"),
-                           vehicle_lost=vehicle_lost)
+                           vehicle_lost=vehicle_lost, peak_rss_kb=peak_rss)
 
 
 def _stop_rank(process: NodeProcess) -> int:

@@ -68,6 +68,17 @@ class NodeProcess:
     def returncode(self) -> Optional[int]:
         return self.popen.poll()
 
+    def peak_rss_kb(self) -> Optional[int]:
+        """Peak resident set size (VmHWM) of the running process, kB; None once it has exited."""
+        try:
+            with open(f"/proc/{self.popen.pid}/status", encoding="ascii") as stream:
+                for line in stream:
+                    if line.startswith("VmHWM:"):
+                        return int(line.split()[1])
+        except OSError:
+            return None
+        return None
+
     def log_text(self, tail_lines: int = 60) -> str:
         try:
             with open(self.log_path, encoding="utf-8", errors="replace") as stream:
