@@ -39,7 +39,7 @@ def run(controller, steps=400, start=0):
     return out
 
 
-def test_paper_set_is_table_ii_and_retuned_differs_only_in_z_inverse_model():
+def test_paper_set_is_table_ii_and_retuned_differs_only_in_z_and_joint_inverse_models():
     config = load_fmrlc_config(parameter_set="paper")
     assert config["set"] == "paper"
     for name, values in TABLE_II.items():
@@ -51,8 +51,12 @@ def test_paper_set_is_table_ii_and_retuned_differs_only_in_z_inverse_model():
     assert retuned["set"] == "retuned"
     for name in LEARNING_CHANNELS:
         changed = {k for k, v in retuned["channels"][name].items() if v != config["channels"][name][k]}
-        assert changed == ({"g_ye", "g_yc"} if name == "Z" else set()), name
+        expected = {"Z": {"g_ye", "g_yc"}, "theta1": {"g_ye", "g_yc", "g_p"},
+                    "theta2": {"g_ye", "g_yc"}}.get(name, set())
+        assert changed == expected, name
     assert retuned["channels"]["Z"]["g_ye"] == pytest.approx(1 / 6)
+    for joint in ("theta1", "theta2"):  # dead-band 0.01/g_ye = 0.01 rad (Table II: 0.125, 0.062 rad)
+        assert [retuned["channels"][joint][k] for k in ("g_ye", "g_yc", "g_p")] == pytest.approx([1.0, 0.1, 0.0188])
     with pytest.raises(FmrlcError, match="parameter set 'nope'"):
         load_fmrlc_config(parameter_set="nope")
 
