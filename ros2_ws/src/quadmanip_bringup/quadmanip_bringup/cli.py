@@ -1,9 +1,10 @@
-"""``scripts/quadmanip``: run a scenario, re-plot a bag, reproduce the paper.
+"""``scripts/quadmanip``: run a scenario, re-plot a bag, reproduce the paper, benchmark.
 
   quadmanip run --scenario NAME|PATH --controller fbl|dflc|fmrlc [--mode lockstep|realtime]
                 [--out DIR] [--duration S] [--real-time-factor F] [--in-process]
   quadmanip plot BAG [--out DIR] [--scenario NAME|PATH] [--controller NAME]
   quadmanip reproduce [--out DIR] [--in-process]
+  quadmanip bench [--json FILE] [--out DIR] [--quick]
 """
 
 from __future__ import annotations
@@ -137,6 +138,18 @@ def command_reproduce(args) -> int:
     return 0
 
 
+def command_bench(args) -> int:
+    from quadmanip_bringup.bench import QUICK, BenchSettings, format_report, run_bench, write_report
+
+    out_dir = args.out or _default_out("bench")
+    report = run_bench(out_dir, QUICK if args.quick else BenchSettings())
+    print(format_report(report))
+    if args.json:
+        write_report(report, args.json)
+        print(f"report: {args.json}")
+    return 0
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="quadmanip", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True)
@@ -160,6 +173,13 @@ def main(argv=None) -> int:
     reproduce.add_argument("--out", help="output directory (default runs/reproduce-<time>)")
     reproduce.add_argument("--in-process", action="store_true", help="run in-process instead of through the graph")
     reproduce.set_defaults(handler=command_reproduce)
+    bench = sub.add_parser("bench", help="speed against the bounds: DDS round trip, lockstep and in-process RTF, "
+                                         "per-step costs, recorder loss, memory (about 5 min)")
+    bench.add_argument("--json", help="also write the report to this JSON file")
+    bench.add_argument("--out", help="directory for the graph runs' bags and logs (default runs/bench-<time>)")
+    bench.add_argument("--quick", action="store_true", help="a few seconds of everything: checks the bench, "
+                                                            "its numbers mean little")
+    bench.set_defaults(handler=command_bench)
     args = parser.parse_args(argv)
     try:
         return args.handler(args)

@@ -13,17 +13,14 @@ from __future__ import annotations
 
 import importlib
 import json
-import sys
 import time
 
-import rclpy
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.node import Node
-from rclpy.signals import SignalHandlerOptions
 from rclpy.qos import QoSDurabilityPolicy, QoSProfile, QoSReliabilityPolicy
 from rosbags.rosbag2 import StoragePlugin, Writer
 
-from quadmanip_control.node_runtime import spin_until_signalled
+from quadmanip_control.node_runtime import run_node
 
 from quadmanip_bringup.bag_types import GRAPH_TOPICS, quadmanip_typestore
 
@@ -89,22 +86,8 @@ class RecorderNode(Node):
                 json.dump({"recorded": self.counts}, stream, indent=1)
 
 
-def main(args=None) -> None:
-    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)  # see spin_until_signalled
-    node = None
-    code = 0
-    try:
-        node = RecorderNode()
-        spin_until_signalled(node, drain=node.drain)
-    except ValueError as error:
-        print(f"recorder: configuration error: {error}", file=sys.stderr)
-        code = 2
-    finally:
-        if node is not None:
-            node.close()
-            node.destroy_node()
-        rclpy.try_shutdown()
-    sys.exit(code)
+def main() -> None:
+    run_node("recorder", RecorderNode, at_exit=RecorderNode.close)
 
 
 if __name__ == "__main__":

@@ -29,3 +29,16 @@ def config_dir() -> str:
 
 def config_file(*relative: str) -> str:
     return os.path.join(config_dir(), *relative)
+
+
+def read_yaml(path: str, error_type: type):
+    """The parsed content of the YAML file ``path``; ``error_type`` (a ValueError) names the file on failure."""
+    import yaml
+
+    try:
+        with open(path, encoding="utf-8") as stream:
+            return yaml.safe_load(stream)
+    except OSError as error:
+        raise error_type(f"{path}: cannot read: {error.strerror}") from error
+    except yaml.YAMLError as error:
+        raise error_type(f"{path}: malformed YAML: {error}") from error

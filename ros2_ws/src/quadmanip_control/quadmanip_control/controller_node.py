@@ -16,19 +16,16 @@ vehicle is held where it was first seen.
 from __future__ import annotations
 
 import math
-import sys
 from typing import Callable, Dict, Optional
 
-import rclpy
 from quadmanip_msgs.msg import ActuatorCommand, ControllerStatus, Setpoint, State
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
-from rclpy.signals import SignalHandlerOptions
 from rclpy.qos import QoSDurabilityPolicy, QoSProfile, QoSReliabilityPolicy
 
 from quadmanip_control.interfaces import Controller, ControlOutput, Measurement, Reference
-from quadmanip_control.node_runtime import PublishCounts, spin_until_signalled
+from quadmanip_control.node_runtime import PublishCounts, run_node
 from quadmanip_control.vehicle_model import load_nominal_vehicle
 
 STREAM_QOS = QoSProfile(depth=100, reliability=QoSReliabilityPolicy.RELIABLE,
@@ -186,20 +183,7 @@ class ControllerNode(Node):
                 del buffer[old]
 
 
-def run(law_name: str, factory: ControllerFactory, args=None) -> None:
-    """main() of a controller executable: init, construct, spin, shut down."""
-    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
-    node = None
-    code = 0
-    try:
-        node = ControllerNode(law_name, factory)
-        spin_until_signalled(node)
-    except ValueError as error:  # configuration errors of the law, the vehicle or a parameter
-        print(f"{law_name}_controller: configuration error: {error}", file=sys.stderr)
-        code = 2
-    finally:
-        if node is not None:
-            node.published.write(node.stats_file)
-            node.destroy_node()
-        rclpy.try_shutdown()
-    sys.exit(code)
+def run(law_name: str, factory: ControllerFactory) -> None:
+    """main() of a controller executable."""
+    run_node(f"{law_name}_controller", lambda: ControllerNode(law_name, factory),
+             at_exit=lambda node: node.published.write(node.stats_file))

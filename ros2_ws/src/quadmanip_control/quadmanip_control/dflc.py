@@ -35,10 +35,9 @@ from __future__ import annotations
 import math
 from typing import Any, Mapping, Optional
 
-import yaml
 
 from quadmanip_control.channels import PSI, THETA1, THETA2, Z
-from quadmanip_control.config_files import config_file
+from quadmanip_control.config_files import config_file, read_yaml
 from quadmanip_control.fuzzy import DEFUZZIFICATIONS, FLCGains, FuzzyError, ScaledFLC, section_iv_engine
 from quadmanip_control.interfaces import (ChannelStatus, ControlOutput, Controller, ControllerStatusData,
                                           Measurement, Reference)
@@ -101,13 +100,7 @@ class DFLCController(Controller):
                     period_s: float = 0.002) -> "DFLCController":
         """Build from config/dflc.yaml (or ``path``) and the nominal vehicle (default file)."""
         path = path or config_file("dflc.yaml")
-        try:
-            with open(path, encoding="utf-8") as stream:
-                data = yaml.safe_load(stream)
-        except OSError as error:
-            raise DFLCConfigError(f"{path}: cannot read: {error.strerror}") from error
-        except yaml.YAMLError as error:
-            raise DFLCConfigError(f"{path}: malformed YAML: {error}") from error
+        data = read_yaml(path, DFLCConfigError)
         return cls.from_mapping(data, vehicle=vehicle, period_s=period_s, source=path)
 
     @classmethod

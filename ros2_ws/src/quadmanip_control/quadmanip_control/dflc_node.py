@@ -4,8 +4,8 @@ from quadmanip_control.controller_node import run
 from quadmanip_control.registry import make_controller
 
 
-def main(args=None) -> None:
-    run("dflc", lambda config, vehicle, period_s: make_controller("dflc", config, vehicle, period_s), args)
+def main() -> None:
+    run("dflc", lambda config, vehicle, period_s: make_controller("dflc", config, vehicle, period_s))
 
 
 if __name__ == "__main__":

@@ -57,10 +57,9 @@ import dataclasses
 import math
 from typing import Any, Mapping, Optional, Union
 
-import yaml
 
 from quadmanip_control.channels import PSI, THETA1, THETA2, X, Y, Z
-from quadmanip_control.config_files import config_file
+from quadmanip_control.config_files import config_file, read_yaml
 from quadmanip_control.interfaces import (
     ChannelStatus, ControlOutput, Controller, ControllerStatusData, Measurement, Reference,
 )
@@ -171,13 +170,7 @@ def fbl_gains_from_mapping(data: Mapping[str, Any], source: str = "<mapping>") -
 def load_fbl_gains(path: Union[str, None] = None) -> FBLGains:
     """Load and validate the FBL gains (default: the installed config/fbl.yaml)."""
     path = path or config_file("fbl.yaml")
-    try:
-        with open(path, encoding="utf-8") as stream:
-            data = yaml.safe_load(stream)
-    except OSError as error:
-        raise FBLConfigError(f"{path}: cannot read: {error.strerror}") from error
-    except yaml.YAMLError as error:
-        raise FBLConfigError(f"{path}: malformed YAML: {error}") from error
+    data = read_yaml(path, FBLConfigError)
     return fbl_gains_from_mapping(data, source=path)
 
 

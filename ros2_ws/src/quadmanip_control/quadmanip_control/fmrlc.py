@@ -21,10 +21,9 @@ import os
 from typing import Any, Mapping, Optional, Union
 
 import numpy as np
-import yaml
 
 from quadmanip_control.channels import PSI, THETA1, THETA2, Z
-from quadmanip_control.config_files import config_file
+from quadmanip_control.config_files import config_file, read_yaml
 from quadmanip_control.dflc import parse_config as parse_dflc_config
 from quadmanip_control.fmrlc_channel import N_SETS, FmrlcError, LearningChannel
 from quadmanip_control.interfaces import (ChannelStatus, ControlOutput, Controller,
@@ -59,16 +58,6 @@ def _channel_parameters(data: Any, where: str) -> dict:
     return values
 
 
-def _load_yaml(path: str) -> Any:
-    try:
-        with open(path, encoding="utf-8") as stream:
-            return yaml.safe_load(stream)
-    except OSError as error:
-        raise FmrlcError(f"{path}: cannot read: {error.strerror}") from error
-    except yaml.YAMLError as error:
-        raise FmrlcError(f"{path}: malformed YAML: {error}") from error
-
-
 def load_fmrlc_config(path: Optional[str] = None, parameter_set: Optional[str] = None) -> dict:
     """Read and validate an FMRLC file; return {"set", "common", "channels", "position_flc"}.
 
@@ -78,7 +67,7 @@ def load_fmrlc_config(path: Optional[str] = None, parameter_set: Optional[str] =
     and FLCy come from.
     """
     path = path or config_file("fmrlc.yaml")
-    data = _load_yaml(path)
+    data = read_yaml(path, FmrlcError)
     if not isinstance(data, Mapping):
         raise FmrlcError(f"{path}: expected a mapping at the top level")
     unknown = sorted(set(data) - {"use", "common", "position_flc", "sets"})
@@ -132,7 +121,7 @@ def load_fmrlc_config(path: Optional[str] = None, parameter_set: Optional[str] =
 
 def _position_flc_from_dflc(path: str, period_s: float):
     """FLCx and FLCy exactly as the DFLC builds them from ``path`` (config/dflc.yaml, its ``use`` set)."""
-    options = parse_dflc_config(_load_yaml(path), path)
+    options = parse_dflc_config(read_yaml(path, FmrlcError), path)
     return HorizontalPositionFLC(options["gains"]["X"], options["gains"]["Y"], period_s,
                                  options["max_tilt_rad"], options["defuzzification"],
                                  options["xy_error_rate"])

@@ -13,17 +13,13 @@ time reaches the scenario's duration: runners stop then.
 
 from __future__ import annotations
 
-import sys
-
-import rclpy
 from quadmanip_msgs.msg import PayloadEvent, ScenarioStatus, Setpoint, State
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.node import Node
-from rclpy.signals import SignalHandlerOptions
 from rclpy.qos import QoSDurabilityPolicy, QoSProfile, QoSReliabilityPolicy
 
-from quadmanip_control.node_runtime import PublishCounts, spin_until_signalled
-from quadmanip_control.scenario import PICK, ScenarioError, load_scenario
+from quadmanip_control.node_runtime import PublishCounts, run_node
+from quadmanip_control.scenario import PICK, load_scenario
 
 STREAM_QOS = QoSProfile(depth=100, reliability=QoSReliabilityPolicy.RELIABLE,
                         durability=QoSDurabilityPolicy.VOLATILE)
@@ -92,22 +88,8 @@ class TrajectoryNode(Node):
                                                    duration=self.scenario.duration_s, complete=complete))
 
 
-def main(args=None) -> None:
-    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
-    node = None
-    code = 0
-    try:
-        node = TrajectoryNode()
-        spin_until_signalled(node)
-    except (ScenarioError, ValueError) as error:
-        print(f"trajectory: configuration error: {error}", file=sys.stderr)
-        code = 2
-    finally:
-        if node is not None:
-            node.published.write(node.stats_file)
-            node.destroy_node()
-        rclpy.try_shutdown()
-    sys.exit(code)
+def main() -> None:
+    run_node("trajectory", TrajectoryNode, at_exit=lambda node: node.published.write(node.stats_file))
 
 
 if __name__ == "__main__":

@@ -10,9 +10,8 @@ import dataclasses
 import math
 from typing import Any, Mapping, Union
 
-import yaml
 
-from quadmanip_control.config_files import config_file
+from quadmanip_control.config_files import config_file, read_yaml
 
 
 class VehicleModelError(ValueError):
@@ -102,11 +101,5 @@ def nominal_vehicle_from_mapping(data: Mapping[str, Any], source: str = "<mappin
 def load_nominal_vehicle(path: Union[str, None] = None) -> NominalVehicle:
     """Load and validate the nominal vehicle (default: the installed config/nominal_vehicle.yaml)."""
     path = path or config_file("nominal_vehicle.yaml")
-    try:
-        with open(path, encoding="utf-8") as stream:
-            data = yaml.safe_load(stream)
-    except OSError as error:
-        raise VehicleModelError(f"{path}: cannot read: {error.strerror}") from error
-    except yaml.YAMLError as error:
-        raise VehicleModelError(f"{path}: malformed YAML: {error}") from error
+    data = read_yaml(path, VehicleModelError)
     return nominal_vehicle_from_mapping(data, source=path)

@@ -1,4 +1,4 @@
-"""Runtime helpers every quadmanip node uses: clean stop on SIGINT/SIGTERM, publish counts.
+"""Runtime helpers every quadmanip node uses: main(), clean stop on SIGINT/SIGTERM, publish counts.
 
 The same file is kept in quadmanip_control (node_runtime.py), because the plant
 and the controllers must not depend on each other; edit both together.
@@ -9,6 +9,7 @@ from __future__ import annotations
 import collections
 import json
 import signal
+import sys
 
 
 class PublishCounts:
@@ -58,3 +59,35 @@ def spin_until_signalled(node, drain=None) -> int:
         executor.remove_node(node)
         executor.shutdown(timeout_sec=0.5)
     return received[0]
+
+
+def run_node(name: str, make_node, at_exit=None) -> None:
+    """The whole main() of a node executable: init, construct, spin until signalled, shut down.
+
+    A ValueError while constructing (bad parameter, config file or scenario)
+    is printed as a one-line configuration error and exits with code 2; a
+    SystemExit raised by a callback ends the node with its code. ``at_exit``
+    (called with the node) runs before the node is destroyed, whatever happened.
+    A node with a ``drain(executor)`` method gets it called after the stop signal.
+    """
+    import rclpy
+    from rclpy.signals import SignalHandlerOptions
+
+    rclpy.init(signal_handler_options=SignalHandlerOptions.NO)  # see spin_until_signalled
+    node = None
+    code = 0
+    try:
+        node = make_node()
+        spin_until_signalled(node, drain=getattr(node, "drain", None))
+    except ValueError as error:
+        print(f"{name}: configuration error: {error}", file=sys.stderr)
+        code = 2
+    except SystemExit as stop:
+        code = int(stop.code or 0)
+    finally:
+        if node is not None:
+            if at_exit is not None:
+                at_exit(node)
+            node.destroy_node()
+        rclpy.try_shutdown()
+    sys.exit(code)

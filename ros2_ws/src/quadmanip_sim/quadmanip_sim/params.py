@@ -14,9 +14,8 @@ import os
 from typing import Any, Mapping, Tuple, Union
 
 import numpy as np
-import yaml
 
-from quadmanip_sim.config_files import config_file
+from quadmanip_sim.config_files import config_file, read_yaml
 
 
 class PlantParameterError(ValueError):
@@ -172,11 +171,5 @@ def load_plant_params(path_or_mapping: Union[str, os.PathLike, Mapping[str, Any]
     if isinstance(path_or_mapping, Mapping):
         return plant_params_from_mapping(path_or_mapping)
     path = os.fspath(path_or_mapping) if path_or_mapping is not None else config_file("plant.yaml")
-    try:
-        with open(path, encoding="utf-8") as stream:
-            data = yaml.safe_load(stream)
-    except OSError as error:
-        raise PlantParameterError(f"{path}: cannot read: {error.strerror}") from error
-    except yaml.YAMLError as error:
-        raise PlantParameterError(f"{path}: malformed YAML: {error}") from error
+    data = read_yaml(path, PlantParameterError)
     return plant_params_from_mapping(data, source=path)

@@ -15,14 +15,10 @@ to the declared failsafe when the command is older than
 
 from __future__ import annotations
 
-import sys
-
-import rclpy
 from quadmanip_msgs.msg import ActuatorCommand, PayloadEvent, State
 from nav_msgs.msg import Odometry
 from rclpy.clock import Clock as RosClock, ClockType
 from rclpy.node import Node
-from rclpy.signals import SignalHandlerOptions
 from rclpy.qos import QoSDurabilityPolicy, QoSHistoryPolicy, QoSProfile, QoSReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
@@ -30,10 +26,10 @@ from std_srvs.srv import Trigger
 
 from quadmanip_sim.command_check import ProblemThrottle, command_problem, payload_event_problem
 from quadmanip_sim.node_parameters import declare_simulator_parameters
-from quadmanip_sim.params import PlantParameterError, load_plant_params
+from quadmanip_sim.params import load_plant_params
 from quadmanip_sim.payload import Payload, PayloadError
 from quadmanip_sim.plant import Plant, PlantDivergedError
-from quadmanip_sim.node_runtime import PublishCounts, spin_until_signalled
+from quadmanip_sim.node_runtime import PublishCounts, run_node
 from quadmanip_sim.simulation import ScheduledPayloadEvent, Simulation, SimulationError, due_step, vehicle_lost
 from quadmanip_sim.state_messages import clock_message, joint_state_message, odometry_message, state_message
 
@@ -218,24 +214,8 @@ class SimulatorNode(Node):
             self.publish_state()
 
 
-def main(args=None) -> None:
-    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)  # SIGINT/SIGTERM: stop between steps
-    node = None
-    code = 0
-    try:
-        node = SimulatorNode()
-        spin_until_signalled(node)
-    except (PlantParameterError, ValueError) as error:
-        print(f"simulator: configuration error: {error}", file=sys.stderr)
-        code = 2
-    except SystemExit as stop:
-        code = int(stop.code or 0)
-    finally:
-        if node is not None:
-            node.published.write(node.config.stats_file)
-            node.destroy_node()
-        rclpy.try_shutdown()
-    sys.exit(code)
+def main() -> None:
+    run_node("simulator", SimulatorNode, at_exit=lambda node: node.published.write(node.config.stats_file))
 
 
 if __name__ == "__main__":
