@@ -100,11 +100,11 @@ def test_garbage_inputs_are_rejected_and_the_node_survives(ros):
     ros.spin_for(0.5)
     assert simulator.alive()
     assert not driver.states[1].payload_attached
-    log = simulator.log_text(tail_lines=200)
-    for fragment in ("rotor_speeds[0]: must be finite", "rotor_speeds[1]: must be finite",
-                     "joint_torques[1]: must be finite", "must be >= 0 rad/s", "from the future",
-                     "unknown code 9", "mass: must be > 0 kg"):
-        assert fragment in log, f"no report of {fragment!r} in the simulator log:\n{log}"
+    fragments = ("rotor_speeds[0]: must be finite", "rotor_speeds[1]: must be finite",
+                 "joint_torques[1]: must be finite", "must be >= 0 rad/s", "from the future",
+                 "unknown code 9", "mass: must be > 0 kg")
+    ros.spin_until(lambda: all(f in simulator.log_text(tail_lines=200) for f in fragments), timeout_s=15.0,
+                   what=f"reports of {fragments} in the simulator log")
 
 
 def test_reset_service_and_lockstep_watchdog(ros):
@@ -123,8 +123,9 @@ def test_reset_service_and_lockstep_watchdog(ros):
         "initial_position": [1.0, -2.0, 3.0], "lockstep_timeout_s": 0.5, "lockstep_resend_s": 0.1})
     ros.spin_until(lambda: 50 in driver.states, timeout_s=60.0, what="state 50")
     assert driver.states[50].position[2] > 3.0  # climbing on 2 % extra thrust
-    ros.spin_for(1.5)  # nobody answers state 50: the watchdog speaks
-    assert "no valid command for step 50 on '/command' for" in simulator.log_text(200)
+    # nobody answers state 50: the watchdog speaks, naming the topic and its publishers
+    ros.spin_until(lambda: "no valid command for step 50 on '/command' for" in simulator.log_text(200),
+                   timeout_s=15.0, what="the watchdog's report")
     assert "1 publisher(s) on it" in simulator.log_text(200)
 
     client = driver.node.create_client(Trigger, "simulator/reset")
