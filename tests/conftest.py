@@ -9,19 +9,11 @@ the logs of started processes are printed when the test failed.
 
 from __future__ import annotations
 
-import itertools
-import os
+import contextlib
 import time
 from typing import Callable, List
 
 import pytest
-
-_domain_counter = itertools.count()
-
-
-def allocate_domain_id() -> int:
-    """A domain in 1..100 unlikely to be shared with another run on this machine."""
-    return 1 + (os.getpid() * 7 + next(_domain_counter)) % 100
 
 
 @pytest.hookimpl(hookwrapper=True, tryfirst=True)
@@ -34,11 +26,12 @@ def pytest_runtest_makereport(item, call):
 class RosTestGraph:
     """One test's ROS world: a domain, a context, nodes, an executor, child processes."""
 
-    def __init__(self, domain_id: int):
+    def __init__(self, domain_id: int, reservations: contextlib.ExitStack):
         import rclpy
         from rclpy.executors import SingleThreadedExecutor
 
         self.domain_id = domain_id
+        self._reservations = reservations
         self.context = rclpy.Context()
         rclpy.init(context=self.context, domain_id=domain_id)
         self.executor = SingleThreadedExecutor(context=self.context)
@@ -46,11 +39,10 @@ class RosTestGraph:
         self.processes: List = []
 
     def other_domain_id(self) -> int:
-        """A second domain, different from this test's."""
-        domain = allocate_domain_id()
-        while domain == self.domain_id:
-            domain = allocate_domain_id()
-        return domain
+        """A second domain, reserved like this test's (so different from it) until the test ends."""
+        from quadmanip_bringup.processes import reserved_domain
+
+        return self._reservations.enter_context(reserved_domain())
 
     def node(self, name: str, **kwargs):
         import rclpy
@@ -104,15 +96,19 @@ class RosTestGraph:
 
 @pytest.fixture
 def ros(request, monkeypatch):
-    domain_id = allocate_domain_id()
-    monkeypatch.setenv("ROS_DOMAIN_ID", str(domain_id))
-    monkeypatch.setenv("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
-    graph = RosTestGraph(domain_id)
-    try:
-        yield graph
-    finally:
-        failed = any(getattr(request.node, f"report_{when}", None) is not None
-                     and getattr(request.node, f"report_{when}").failed for when in ("setup", "call"))
-        if failed and graph.processes:
-            print(graph._process_report())
-        graph.close()
+    """This test's ROS world, in a domain reserved for it (no other quadmanip run on the machine holds it)."""
+    from quadmanip_bringup.processes import reserved_domain
+
+    with contextlib.ExitStack() as reservations:
+        domain_id = reservations.enter_context(reserved_domain())
+        monkeypatch.setenv("ROS_DOMAIN_ID", str(domain_id))
+        monkeypatch.setenv("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+        graph = RosTestGraph(domain_id, reservations)
+        try:
+            yield graph
+        finally:
+            failed = any(getattr(request.node, f"report_{when}", None) is not None
+                         and getattr(request.node, f"report_{when}").failed for when in ("setup", "call"))
+            if failed and graph.processes:
+                print(graph._process_report())
+            graph.close()

@@ -12,11 +12,10 @@ from __future__ import annotations
 import dataclasses
 import json
 import os
-import random
 import time
 from typing import Callable, Dict, List, Optional
 
-from quadmanip_bringup.processes import ExecutableNotFound, NodeProcess, start_node, wait_for_nodes
+from quadmanip_bringup.processes import ExecutableNotFound, NodeProcess, reserved_domain, start_node, wait_for_nodes
 
 SIMULATOR_EXIT_VEHICLE_LOST = 4  # the simulator's exit code when the vehicle was lost: the run ends, not fails
 CONTROLLER_EXECUTABLES = {"fbl": "fbl_controller", "dflc": "dflc_controller", "fmrlc": "fmrlc_controller"}
@@ -42,7 +41,7 @@ class GraphRunConfig:
     duration_s: Optional[float] = None  # stop earlier than the scenario's end (None: at its end)
     stall_timeout_s: float = 30.0  # wall s without sim-time progress before the run is declared stalled
     startup_timeout_s: float = 30.0
-    domain_id: Optional[int] = None  # None: a random free-looking domain in 1..100
+    domain_id: Optional[int] = None  # tried first; otherwise any domain no other quadmanip run holds
     controller_executable: Optional[str] = None  # override (tests use it to start a missing one)
     extra_parameters: Dict[str, Dict[str, object]] = dataclasses.field(default_factory=dict)  # per executable
     kill_at: Dict[str, float] = dataclasses.field(default_factory=dict)  # fault injection: executable -> sim s
@@ -69,7 +68,17 @@ def _read_counts(path: str, key: str) -> Dict[str, int]:
 
 
 def run_graph(config: GraphRunConfig, progress: Optional[Callable[[float, float], None]] = None) -> GraphRunOutcome:
-    """Run the graph to the scenario's end (or ``duration_s``); returns where the bag and logs are."""
+    """Run the graph to the scenario's end (or ``duration_s``); returns where the bag and logs are.
+
+    The run holds its ROS domain (:func:`reserved_domain`) from start to stop,
+    so parallel runs on one machine cannot hear each other.
+    """
+    with reserved_domain(config.domain_id) as domain_id:
+        return _run_graph_in_domain(config, domain_id, progress)
+
+
+def _run_graph_in_domain(config: GraphRunConfig, domain_id: int,
+                         progress: Optional[Callable[[float, float], None]]) -> GraphRunOutcome:
     import rclpy
     from quadmanip_msgs.msg import ScenarioStatus
     from rclpy.qos import QoSDurabilityPolicy, QoSProfile, QoSReliabilityPolicy
@@ -80,7 +89,6 @@ def run_graph(config: GraphRunConfig, progress: Optional[Callable[[float, float]
     executable = config.controller_executable or CONTROLLER_EXECUTABLES.get(config.controller)
     if executable is None:
         raise ValueError(f"controller: must be one of {sorted(CONTROLLER_EXECUTABLES)}, got {config.controller!r}")
-    domain_id = config.domain_id if config.domain_id is not None else random.randint(1, 100)
     os.makedirs(config.out_dir, exist_ok=True)
     bag_dir = os.path.join(config.out_dir, "bag")
     log_dir = os.path.join(config.out_dir, "logs")
@@ -94,8 +102,12 @@ def run_graph(config: GraphRunConfig, progress: Optional[Callable[[float, float]
     def params(executable_name: str, base: Dict[str, object]) -> Dict[str, object]:
         return {**base, **config.extra_parameters.get(executable_name, {})}
 
+    from rclpy.signals import SignalHandlerOptions
+
     context = rclpy.Context()
-    rclpy.init(context=context, domain_id=domain_id)
+    # no rclpy signal handlers: Ctrl-C / SIGTERM reach the caller (the CLI raises KeyboardInterrupt)
+    # and the finally below stops every node it started
+    rclpy.init(context=context, domain_id=domain_id, signal_handler_options=SignalHandlerOptions.NO)
     monitor = rclpy.create_node("quadmanip_launcher", context=context)
     executor = rclpy.executors.SingleThreadedExecutor(context=context)
     executor.add_node(monitor)
@@ -176,7 +188,7 @@ def run_graph(config: GraphRunConfig, progress: Optional[Callable[[float, float]
             process.stop(timeout_s=15.0)
         executor.shutdown(timeout_sec=1.0)
         monitor.destroy_node()
-        context.shutdown()
+        context.try_shutdown()
 
     published: Dict[str, int] = {}
     for name in ("simulator", "trajectory", executable):

@@ -8,8 +8,11 @@ Each process logs to a file that is kept for failure reports.
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
+import fcntl
 import os
+import random
 import signal
 import subprocess
 import tempfile
@@ -35,6 +38,40 @@ def resolve_executable(package: str, executable: str) -> str:
     if not (os.path.isfile(path) and os.access(path, os.X_OK)):
         raise ExecutableNotFound(f"no executable '{executable}' in package '{package}' (looked for {path})")
     return path
+
+
+DOMAIN_LOCK_DIR = os.path.join(tempfile.gettempdir(), "quadmanip-ros-domains")
+DOMAIN_IDS = range(1, 101)  # ids whose DDS ports stay clear of the ephemeral range
+
+
+@contextlib.contextmanager
+def reserved_domain(preferred: Optional[int] = None):
+    """Hold a ROS domain id no other quadmanip run or test on this machine holds, for the ``with`` block.
+
+    Each id is guarded by an advisory lock file in DOMAIN_LOCK_DIR, so parallel
+    runs (tests, sweeps, two users) never share a domain; the lock goes with the
+    process, however it ends. ``preferred`` is tried first.
+    """
+    os.makedirs(DOMAIN_LOCK_DIR, exist_ok=True)
+    candidates = list(DOMAIN_IDS)
+    random.shuffle(candidates)
+    if preferred is not None:
+        candidates.insert(0, preferred)
+    for domain_id in candidates:
+        handle = open(os.path.join(DOMAIN_LOCK_DIR, f"{domain_id}.lock"), "w")
+        try:
+            fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            handle.close()
+            continue
+        try:
+            yield domain_id
+        finally:
+            fcntl.flock(handle, fcntl.LOCK_UN)
+            handle.close()
+        return
+    raise RuntimeError(f"every ROS domain in {DOMAIN_IDS.start}..{DOMAIN_IDS.stop - 1} is held by another "
+                       f"quadmanip run (locks in {DOMAIN_LOCK_DIR})")
 
 
 def ros_environment(domain_id: int, extra: Optional[Mapping[str, str]] = None) -> dict:
