@@ -13,6 +13,7 @@ import argparse
 import datetime
 import json
 import os
+import signal
 import sys
 import time
 from typing import Optional
@@ -150,6 +151,10 @@ def command_bench(args) -> int:
     return 0
 
 
+def _raise_keyboard_interrupt(_signum, _frame):
+    raise KeyboardInterrupt
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="quadmanip", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True)
@@ -181,8 +186,13 @@ def main(argv=None) -> int:
                                                             "its numbers mean little")
     bench.set_defaults(handler=command_bench)
     args = parser.parse_args(argv)
+    # SIGTERM ends a run like Ctrl-C: the launcher's cleanup stops every node it started
+    signal.signal(signal.SIGTERM, _raise_keyboard_interrupt)
     try:
         return args.handler(args)
+    except KeyboardInterrupt:
+        print(f"quadmanip {args.command}: interrupted; every node started was stopped", file=sys.stderr)
+        return 130
     except Exception as error:  # noqa: BLE001  (the command line reports every failure in one line, then exits)
         from quadmanip_bringup.graph import GraphRunError
 

@@ -44,7 +44,9 @@ def time_of(stamp) -> float:
 
 
 def measurement_from_state(msg: State) -> Measurement:
-    return Measurement(t=time_of(msg.header.stamp), **{f: tuple(getattr(msg, f)) for f in _MEASURED_FIELDS})
+    # tolist(): the laws then compute with Python floats, as in process; iterating the message's numpy
+    # arrays would hand them numpy scalars, whose arithmetic costs a DFLC or FMRLC update ~20-30 us more.
+    return Measurement(t=time_of(msg.header.stamp), **{f: tuple(getattr(msg, f).tolist()) for f in _MEASURED_FIELDS})
 
 
 def state_problem(msg: State) -> Optional[str]:
@@ -56,7 +58,7 @@ def state_problem(msg: State) -> Optional[str]:
 
 
 def reference_from_setpoint(msg: Setpoint) -> Reference:
-    return Reference(**{f: tuple(getattr(msg, f)) for f in _SETPOINT_FIELDS})
+    return Reference(**{f: tuple(getattr(msg, f).tolist()) for f in _SETPOINT_FIELDS})  # floats, as above
 
 
 def setpoint_problem(msg: Setpoint) -> Optional[str]:

@@ -1,0 +1,439 @@
+"""``quadmanip bench``: the bench's speed against its bounds, from one run on one machine (issue 9).
+
+The report (printed, and as JSON) has exactly these top-level keys:
+
+- ``dds_round_trip_us``: median and p99 of a ping-pong between this process
+  and :mod:`quadmanip_bringup.bench_pong`, both rclpy, the streams' reliable
+  QoS, a full ``quadmanip_msgs/State`` (built from a real observation) each
+  way, timed after a warm-up. It bounds lockstep: every step needs at least
+  one such round trip (state out, command back).
+- ``lockstep_rtf``: sim s per wall s of a lockstep graph run of ``payload``
+  per controller. Wall time runs from the first ``/clock`` after t = 0 (the
+  first command has been applied, so process start-up and discovery are
+  excluded) to the last ``/clock`` the launcher saw.
+- ``lockstep_ratio_to_bound``: achieved step rate / (1 / median round trip).
+- ``in_process_rtf`` and ``in_process_us_per_step``: the same cores through
+  :func:`quadmanip_bringup.runner.run_in_process`, no DDS (median of repeats).
+- ``step_cost_us``: median per call, in a closed loop on ``payload``, of the
+  physics step (one publish period of ``Simulation.advance``), the
+  observation (State k), each controller's ``update``, the setpoint
+  evaluation (``Scenario.reference``) and the mixer (``speeds_from_wrench``
+  on the wrenches the controller requested).
+- ``recorder_loss``: published - recorded, per topic and summed, for a
+  realtime graph run at real_time_factor 1.0, with the sim rate achieved.
+- ``peak_rss_kb``: per executable, the largest over the bench's graph runs.
+- ``machine`` (CPU model, cores, load averages, the bench settings and its
+  wall time) and ``software`` (Python, numpy, rclpy, ROS distro, rmw).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import importlib.metadata
+import json
+import os
+import platform
+import statistics
+import subprocess
+import sys
+import time
+from typing import Callable, Dict, List, Optional, Tuple
+
+from quadmanip_bringup.processes import reserved_domain, ros_environment
+
+REPORT_KEYS = ("dds_round_trip_us", "lockstep_rtf", "lockstep_ratio_to_bound", "in_process_rtf",
+               "in_process_us_per_step", "step_cost_us", "recorder_loss", "peak_rss_kb", "machine", "software")
+CONTROLLERS = ("fbl", "dflc", "fmrlc")
+PERIOD_NS = 2_000_000  # 500 Hz, the default publish period the targets are stated for
+
+# Issue 9's targets (a benchmark, not a test).
+TARGET_RATIO_TO_BOUND = 0.7
+TARGET_IN_PROCESS_RTF = 20.0
+TARGET_FMRLC_STEP_US = 100.0
+
+
+@dataclasses.dataclass(frozen=True)
+class BenchSettings:
+    scenario: str = "payload"
+    controllers: Tuple[str, ...] = CONTROLLERS
+    warmup_round_trips: int = 200
+    round_trips: int = 2000
+    lockstep_duration_s: float = 20.0  # sim s per controller through the graph
+    in_process_duration_s: float = 8.0
+    in_process_repeats: int = 3
+    cost_duration_s: float = 4.0  # sim s of the instrumented closed loop per controller
+    realtime_duration_s: float = 10.0
+    realtime_controller: str = "dflc"
+
+    def __post_init__(self):
+        unknown = [c for c in (*self.controllers, self.realtime_controller) if c not in CONTROLLERS]
+        if unknown or not self.controllers:
+            raise ValueError(f"controllers: must be a non-empty subset of {list(CONTROLLERS)}, got {unknown or '()'}")
+        for name in ("warmup_round_trips", "round_trips", "in_process_repeats"):
+            if getattr(self, name) < 1:
+                raise ValueError(f"{name}: must be >= 1, got {getattr(self, name)}")
+        for name in ("lockstep_duration_s", "in_process_duration_s", "cost_duration_s", "realtime_duration_s"):
+            if not getattr(self, name) > 0:
+                raise ValueError(f"{name}: must be > 0 s, got {getattr(self, name)}")
+
+
+# A few seconds in all, for the test of the report's shape; its numbers mean little.
+QUICK = BenchSettings(controllers=("fbl",), warmup_round_trips=20, round_trips=200, lockstep_duration_s=1.0,
+                      in_process_duration_s=0.5, in_process_repeats=1, cost_duration_s=0.2,
+                      realtime_duration_s=1.0, realtime_controller="fbl")
+
+
+# --- machine and software ------------------------------------------------------------------
+def cpu_model() -> str:
+    try:
+        with open("/proc/cpuinfo", encoding="utf-8") as stream:
+            for line in stream:
+                if line.startswith("model name"):
+                    return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or "unknown"
+
+
+def machine_info() -> Dict[str, object]:
+    return {"cpu_model": cpu_model(), "cores": os.cpu_count(), "load_average_start": list(os.getloadavg()),
+            "platform": platform.platform()}
+
+
+def software_info() -> Dict[str, object]:
+    import numpy
+    import rclpy.utilities
+
+    def version(distribution: str) -> Optional[str]:
+        try:
+            return importlib.metadata.version(distribution)
+        except importlib.metadata.PackageNotFoundError:
+            return None
+
+    return {"python": platform.python_version(), "numpy": numpy.__version__,
+            "rclpy": version("ros-jazzy-rclpy") or version("rclpy"),
+            "ros_distro": os.environ.get("ROS_DISTRO") or "jazzy (PyPI wheels)",
+            "rmw": rclpy.utilities.get_rmw_implementation_identifier()}
+
+
+# --- DDS round trip ---------------------------------------------------------------------------
+def sample_state_message():
+    """A State as the simulator publishes it, from the payload scenario's initial observation."""
+    from quadmanip_control.scenario import load_scenario
+    from quadmanip_sim.params import load_plant_params
+    from quadmanip_sim.plant import Plant
+    from quadmanip_sim.state_messages import state_message
+
+    from quadmanip_bringup.runner import initial_state_from_scenario
+
+    plant = Plant(load_plant_params())
+    plant.reset(initial_state_from_scenario(load_scenario("payload")))
+    return state_message(0, 0, plant.observation())
+
+
+def dds_round_trip(warmup: int, round_trips: int, domain_id: int, timeout_s: float = 30.0) -> Dict[str, float]:
+    """Ping-pong State messages with a bench_pong process; median and p99 round trip, µs."""
+    import numpy as np
+    import rclpy
+    from quadmanip_msgs.msg import State
+
+    from quadmanip_bringup.bench_pong import PING_TOPIC, PONG_TOPIC
+    from quadmanip_control.controller_node import STREAM_QOS
+
+    pong = subprocess.Popen([sys.executable, "-m", "quadmanip_bringup.bench_pong"], env=ros_environment(domain_id),
+                            stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                            start_new_session=True)
+    context = rclpy.Context()
+    rclpy.init(context=context, domain_id=domain_id)
+    node = rclpy.create_node("bench_ping", context=context)
+    executor = rclpy.executors.SingleThreadedExecutor(context=context)
+    executor.add_node(node)
+    received: List[int] = []
+    publisher = node.create_publisher(State, PING_TOPIC, STREAM_QOS)
+    node.create_subscription(State, PONG_TOPIC, lambda msg: received.append(msg.step), STREAM_QOS)
+    msg = sample_state_message()
+    times: List[float] = []
+    try:
+        deadline = time.monotonic() + timeout_s
+        while publisher.get_subscription_count() < 1 or node.count_publishers(PONG_TOPIC) < 1:
+            if pong.poll() is not None:
+                raise RuntimeError(f"bench_pong exited with code {pong.returncode}: {pong.stderr.read().decode()}")
+            if time.monotonic() > deadline:
+                raise RuntimeError(f"bench_pong did not match within {timeout_s} s")
+            executor.spin_once(timeout_sec=0.05)
+        for k in range(warmup + round_trips):
+            msg.step = k
+            start = time.perf_counter()
+            publisher.publish(msg)
+            while not received or received[-1] != k:
+                executor.spin_once(timeout_sec=1.0)
+                if time.perf_counter() - start > timeout_s:
+                    raise RuntimeError(f"no pong for ping {k} within {timeout_s} s")
+            if k >= warmup:
+                times.append(time.perf_counter() - start)
+    finally:
+        executor.shutdown(timeout_sec=1.0)
+        node.destroy_node()
+        context.shutdown()
+        if pong.poll() is None:
+            pong.send_signal(2)  # SIGINT: its clean stop
+            try:
+                pong.wait(timeout=10.0)
+            except subprocess.TimeoutExpired:
+                pong.kill()
+                pong.wait()
+    us = np.array(times) * 1e6
+    return {"median": float(np.median(us)), "p99": float(np.percentile(us, 99)), "round_trips": round_trips,
+            "warmup_round_trips": warmup, "message_bytes": _serialized_size(msg)}
+
+
+def _serialized_size(msg) -> int:
+    from rclpy.serialization import serialize_message
+
+    return len(serialize_message(msg))
+
+
+# --- graph runs ---------------------------------------------------------------------------------
+@dataclasses.dataclass
+class GraphSample:
+    """A graph run with the wall time of its steady part (see :func:`timed_graph_run`)."""
+
+    outcome: object  # GraphRunOutcome
+    steady_sim_s: float  # 0 when the launcher saw too little progress to time
+    steady_wall_s: float
+
+    @property
+    def rtf(self) -> Optional[float]:
+        return self.steady_sim_s / self.steady_wall_s if self.steady_wall_s > 0 else None
+
+    @property
+    def steps_per_s(self) -> Optional[float]:
+        return None if self.rtf is None else self.rtf / (PERIOD_NS / 1e9)
+
+
+def timed_graph_run(scenario: str, controller: str, out_dir: str, mode: str, duration_s: float) -> GraphSample:
+    """One graph run, timed from the first ``/clock`` after t = 0 to the first one at the final sim time.
+
+    Before t > 0 the processes start, discover each other and the simulator
+    waits for its subscribers; after the final time only the stop remains
+    (and, if the vehicle was lost, the simulator's exit delay).
+    """
+    from quadmanip_bringup.graph import GraphRunConfig, run_graph
+
+    samples: List[Tuple[float, float]] = []
+
+    def progress(sim_s: float, wall_s: float) -> None:
+        if sim_s > 0.0 and (not samples or sim_s > samples[-1][0]):  # running, and moved since the last sample
+            samples.append((sim_s, wall_s))
+
+    outcome = run_graph(GraphRunConfig(scenario=scenario, controller=controller, out_dir=out_dir, mode=mode,
+                                       duration_s=duration_s, real_time_factor=1.0),
+                        progress=progress)
+    if len(samples) < 2:
+        return GraphSample(outcome, 0.0, 0.0)
+    (sim0, wall0), (sim1, wall1) = samples[0], samples[-1]
+    return GraphSample(outcome, sim1 - sim0, wall1 - wall0)
+
+
+def recorder_loss(outcome) -> Dict[str, object]:
+    """published - recorded for every topic the recorder subscribes to, and the sum."""
+    per_topic = {topic: outcome.published.get(topic, 0) - recorded
+                 for topic, recorded in sorted(outcome.recorded.items())}
+    return {"total": sum(per_topic.values()), "per_topic": per_topic,
+            "published": sum(outcome.published.get(topic, 0) for topic in outcome.recorded),
+            "recorded": sum(outcome.recorded.values())}
+
+
+def failsafe_reports(log_dir: str) -> int:
+    """How often the realtime simulator fell back to the failsafe (its log line per engagement)."""
+    try:
+        with open(os.path.join(log_dir, "simulator.log"), encoding="utf-8", errors="replace") as stream:
+            return sum("failsafe (all rotors" in line for line in stream)
+    except OSError:
+        return 0
+
+
+# --- in process ---------------------------------------------------------------------------------
+def in_process_speed(scenario, controller_name: str, duration_s: float, repeats: int) -> Tuple[float, float]:
+    """(median sim s per wall s, median µs per closed-loop step) of run_in_process."""
+    from quadmanip_control.registry import make_controller
+
+    from quadmanip_bringup.runner import run_in_process
+
+    rtfs, per_step = [], []
+    for _ in range(repeats):
+        result = run_in_process(scenario, make_controller(controller_name), duration_s=duration_s)
+        steps = len(result.series)
+        rtfs.append(result.sim_time_s / result.wall_time_s)
+        per_step.append(result.wall_time_s / steps * 1e6)
+    return statistics.median(rtfs), statistics.median(per_step)
+
+
+def closed_loop_costs(scenario, controller_name: str, duration_s: float) -> Dict[str, float]:
+    """Median µs per call of each part of the lockstep cycle, timed call by call in a closed loop.
+
+    The loop is :func:`run_in_process`'s cycle (observe, reference, update,
+    advance) with a clock around each part; the mixer is timed afterwards on
+    the wrenches the controller requested, in order.
+    """
+    from quadmanip_control.mixer import Mixer
+    from quadmanip_control.registry import make_controller
+    from quadmanip_control.vehicle_model import load_nominal_vehicle
+    from quadmanip_sim.params import load_plant_params
+    from quadmanip_sim.plant import Plant
+    from quadmanip_sim.simulation import Simulation, vehicle_lost
+
+    from quadmanip_bringup.conversions import scheduled_event_from_spec
+    from quadmanip_bringup.runner import initial_state_from_scenario, measurement_from_observation
+
+    clock = time.perf_counter
+    controller = make_controller(controller_name)
+    plant = Plant(load_plant_params())
+    plant.reset(initial_state_from_scenario(scenario))
+    simulation = Simulation(plant, PERIOD_NS)
+    for event in scenario.events:
+        simulation.queue_event(scheduled_event_from_spec(event, PERIOD_NS))
+    controller.reset()
+    parts: Dict[str, List[float]] = {"observation": [], "setpoint": [], "controller": [], "physics_step": []}
+    wrenches = []
+    for _ in range(round(duration_s * 1e9 / PERIOD_NS)):
+        t0 = clock()
+        _step, time_ns, observation = simulation.observe()
+        t1 = clock()
+        reference = scenario.reference(time_ns / 1e9)
+        t2 = clock()
+        if vehicle_lost(observation):
+            raise RuntimeError(f"{controller_name} lost the vehicle at t = {time_ns / 1e9} s while timing")
+        measurement = measurement_from_observation(time_ns, observation)
+        t3 = clock()
+        output = controller.update(measurement, reference)
+        t4 = clock()
+        simulation.advance(output.rotor_speeds, output.joint_torques)
+        t5 = clock()
+        for name, seconds in (("observation", t1 - t0), ("setpoint", t2 - t1), ("controller", t4 - t3),
+                              ("physics_step", t5 - t4)):
+            parts[name].append(seconds)
+        wrenches.append(tuple(float(v) for v in output.status.requested_wrench))
+    mixer = Mixer.from_vehicle(load_nominal_vehicle())
+    parts["mixer"] = []
+    for wrench in wrenches:
+        if all(v == v for v in wrench):  # a law that reports no wrench (nan) is skipped
+            start = clock()
+            mixer.speeds_from_wrench(*wrench)
+            parts["mixer"].append(clock() - start)
+    return {name: statistics.median(values) * 1e6 for name, values in parts.items() if values}
+
+
+# --- the whole bench --------------------------------------------------------------------------------
+def run_bench(out_dir: str, settings: BenchSettings = BenchSettings(),
+              say: Callable[[str], None] = lambda line: print(line, file=sys.stderr, flush=True)) -> Dict[str, object]:
+    """Run every part of the bench; returns the report (see the module docstring)."""
+    from quadmanip_control.scenario import load_scenario
+
+    bench_start = time.monotonic()
+    machine = machine_info()
+    software = software_info()
+    scenario = load_scenario(settings.scenario)
+    os.makedirs(out_dir, exist_ok=True)
+
+    say(f"bench: DDS ping-pong, {settings.round_trips} round trips after {settings.warmup_round_trips}")
+    with reserved_domain() as domain_id:  # the graph runs below reserve their own
+        rtt = dds_round_trip(settings.warmup_round_trips, settings.round_trips, domain_id)
+
+    say("bench: per-step costs and in-process runs")
+    costs = {name: closed_loop_costs(scenario, name, settings.cost_duration_s) for name in settings.controllers}
+    in_process = {name: in_process_speed(scenario, name, settings.in_process_duration_s, settings.in_process_repeats)
+                  for name in settings.controllers}
+
+    lockstep: Dict[str, GraphSample] = {}
+    for name in settings.controllers:
+        say(f"bench: lockstep graph, {name}, {settings.lockstep_duration_s} s of {settings.scenario}")
+        lockstep[name] = timed_graph_run(settings.scenario, name, os.path.join(out_dir, f"lockstep-{name}"),
+                                         "lockstep", settings.lockstep_duration_s)
+    say(f"bench: realtime graph, {settings.realtime_controller}, {settings.realtime_duration_s} s at RTF 1.0")
+    realtime = timed_graph_run(settings.scenario, settings.realtime_controller, os.path.join(out_dir, "realtime"),
+                               "realtime", settings.realtime_duration_s)
+
+    peak_rss: Dict[str, Optional[int]] = {}
+    for sample in (*lockstep.values(), realtime):
+        for exe, kb in sample.outcome.peak_rss_kb.items():
+            if kb is not None:
+                peak_rss[exe] = max(kb, peak_rss.get(exe) or 0)
+            else:
+                peak_rss.setdefault(exe, None)
+    loss = recorder_loss(realtime.outcome)
+    # Sim time from the states the simulator published (state 0 at t = 0): the launcher's /clock is best effort
+    # and, on a saturated machine, may see none of it.
+    states = realtime.outcome.published.get("/state", 0)
+    loss.update({"controller": settings.realtime_controller, "sim_time_s": max(states - 1, 0) * PERIOD_NS / 1e9,
+                 "achieved_rtf": realtime.rtf, "vehicle_lost": realtime.outcome.vehicle_lost,
+                 "failsafe_engagements": failsafe_reports(realtime.outcome.log_dir)})
+    step_cost = {name: statistics.median(costs[c][name] for c in settings.controllers)
+                 for name in ("physics_step", "observation", "setpoint", "mixer")}
+    step_cost["controller"] = {name: costs[name]["controller"] for name in settings.controllers}
+    machine["load_average_end"] = list(os.getloadavg())
+    machine["bench_wall_s"] = time.monotonic() - bench_start
+    machine["bench_settings"] = dataclasses.asdict(settings)
+    machine["bench_outputs"] = os.path.abspath(out_dir)
+    return {
+        "dds_round_trip_us": rtt,
+        "lockstep_rtf": {name: s.rtf for name, s in lockstep.items()},
+        "lockstep_ratio_to_bound": {name: None if s.rtf is None else s.steps_per_s * rtt["median"] * 1e-6
+                                    for name, s in lockstep.items()},
+        "in_process_rtf": {name: rtf for name, (rtf, _us) in in_process.items()},
+        "in_process_us_per_step": {name: us for name, (_rtf, us) in in_process.items()},
+        "step_cost_us": step_cost,
+        "recorder_loss": loss,
+        "peak_rss_kb": peak_rss,
+        "machine": machine,
+        "software": software,
+    }
+
+
+def format_report(report: Dict[str, object]) -> str:
+    """The report as text, with each issue-9 target marked met or missed."""
+
+    def mark(ok: bool) -> str:
+        return "met" if ok else "MISSED"
+
+    def number(value: Optional[float], digits: int) -> str:
+        return "untimed" if value is None else f"{value:.{digits}f}"
+
+    rtt = report["dds_round_trip_us"]
+    machine, software = report["machine"], report["software"]
+    lines = [f"machine: {machine['cpu_model']}, {machine['cores']} cores, load {machine['load_average_start'][0]:.2f} "
+             f"at start, {machine['load_average_end'][0]:.2f} at end; bench took {machine['bench_wall_s']:.0f} s",
+             f"software: Python {software['python']}, numpy {software['numpy']}, rclpy {software['rclpy']} "
+             f"({software['ros_distro']}), {software['rmw']}",
+             f"DDS round trip ({rtt['message_bytes']} B State): median {rtt['median']:.0f} us, p99 {rtt['p99']:.0f} us "
+             f"({rtt['round_trips']} round trips); lockstep bound {1e6 / rtt['median']:.0f} steps/s"]
+    for name, rtf in report["lockstep_rtf"].items():
+        ratio = report["lockstep_ratio_to_bound"][name]
+        steps = None if rtf is None else rtf * 1e9 / PERIOD_NS
+        lines.append(f"lockstep {name}: RTF {number(rtf, 3)} ({number(steps, 0)} steps/s), ratio to bound "
+                     f"{number(ratio, 2)} (target >= {TARGET_RATIO_TO_BOUND}: "
+                     f"{mark(ratio is not None and ratio >= TARGET_RATIO_TO_BOUND)})")
+    for name, rtf in report["in_process_rtf"].items():
+        us = report["in_process_us_per_step"][name]
+        lines.append(f"in process {name}: RTF {rtf:.2f}, {us:.0f} us/step "
+                     f"(target RTF >= {TARGET_IN_PROCESS_RTF:g}: {mark(rtf >= TARGET_IN_PROCESS_RTF)})")
+    cost = report["step_cost_us"]
+    lines.append(f"per step (median us): physics step {cost['physics_step']:.0f}, observation "
+                 f"{cost['observation']:.0f}, setpoint {cost['setpoint']:.1f}, mixer {cost['mixer']:.1f}")
+    for name, us in cost["controller"].items():
+        target = f" (target <= {TARGET_FMRLC_STEP_US:g}: {mark(us <= TARGET_FMRLC_STEP_US)})" if name == "fmrlc" else ""
+        lines.append(f"  controller {name}: {us:.0f} us{target}")
+    loss = report["recorder_loss"]
+    lines.append(f"recorder loss, realtime {loss['controller']} at RTF 1.0: {loss['total']} of {loss['published']} "
+                 f"(target 0: {mark(loss['total'] == 0)}); sim reached {loss['sim_time_s']:.2f} s at RTF "
+                 f"{number(loss['achieved_rtf'], 2)}, failsafe engaged {loss['failsafe_engagements']} time(s)"
+                 + (", vehicle lost" if loss["vehicle_lost"] else ""))
+    lines.append("peak RSS: " + ", ".join(f"{exe} {kb} kB" for exe, kb in sorted(report["peak_rss_kb"].items())))
+    return "\n".join(lines)
+
+
+def write_report(report: Dict[str, object], path: str) -> None:
+    with open(path, "w", encoding="utf-8") as stream:
+        json.dump(report, stream, indent=2, allow_nan=False)  # strict JSON: an untimed value is null
+        stream.write("\n")
+

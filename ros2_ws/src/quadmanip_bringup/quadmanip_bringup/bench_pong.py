@@ -1,0 +1,35 @@
+"""The far end of the bench's DDS ping-pong: republish every ``bench_ping`` State on ``bench_pong``.
+
+Run as ``python -m quadmanip_bringup.bench_pong`` by :mod:`quadmanip_bringup.bench`.
+It is a node like the graph's: the same QoS as the streams (the controller
+node's ``STREAM_QOS``), the same single-threaded executor and clean stop on
+SIGINT, so the round trip it closes is what one lockstep hop costs.
+"""
+
+from __future__ import annotations
+
+import rclpy
+from quadmanip_msgs.msg import State
+from rclpy.signals import SignalHandlerOptions
+
+from quadmanip_control.controller_node import STREAM_QOS
+from quadmanip_control.node_runtime import spin_until_signalled
+
+PING_TOPIC = "bench_ping"
+PONG_TOPIC = "bench_pong"
+
+
+def main() -> None:
+    rclpy.init(signal_handler_options=SignalHandlerOptions.NO)
+    node = rclpy.create_node("bench_pong")
+    publisher = node.create_publisher(State, PONG_TOPIC, STREAM_QOS)
+    node.create_subscription(State, PING_TOPIC, publisher.publish, STREAM_QOS)
+    try:
+        spin_until_signalled(node)
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown()
+
+
+if __name__ == "__main__":
+    main()
