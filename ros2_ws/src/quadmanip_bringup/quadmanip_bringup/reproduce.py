@@ -1,9 +1,12 @@
 """The paper's experiments (Figs. 7 and 8) on our bench, and REPRODUCTION.md.
 
-Battery: `payload` x FBL, DFLC, FMRLC and `operating_region` x DFLC, FMRLC,
-each through the ROS graph (or in-process with ``in_process``). Each of the
-paper's five claims is set beside what we measured, with a verdict from the
-stated, fixed criteria below — never from the paper's answer.
+Battery: `payload` x FBL, DFLC, FMRLC and the operating region x DFLC,
+FMRLC, each through the ROS graph (or in-process with ``in_process``). The
+paper gives only the operating region's end points, so it is flown on two
+timings: `operating_region` (0-60 s, gentle) and `operating_region_10s` (the
+10 s of the paper's other trajectories, aggressive). Each of the paper's five
+claims is set beside what we measured, with a verdict from the stated, fixed
+criteria below — never from the paper's answer.
 """
 
 from __future__ import annotations
@@ -22,8 +25,9 @@ from quadmanip_bringup.cli import run_one
 from quadmanip_bringup.plots import PAPER_CHANNELS, plot_channels, plot_errors
 from quadmanip_bringup.time_series import TimeSeries
 
+REGION_SCENARIOS = ("operating_region", "operating_region_10s")
 BATTERY = (("payload", "fbl"), ("payload", "dflc"), ("payload", "fmrlc"),
-           ("operating_region", "dflc"), ("operating_region", "fmrlc"))
+           *((region, controller) for region in REGION_SCENARIOS for controller in ("dflc", "fmrlc")))
 
 # --- verdict criteria (fixed before looking at results; see the report) ----------------------
 TRACK_LIMIT = {"X": 0.05, "Y": 0.05, "Z": 0.05, "psi": 0.05, "theta1": 0.05, "theta2": 0.05}  # m / rad
@@ -103,18 +107,19 @@ def reproduce(out_dir: str, in_process: bool = False) -> str:
         start = datetime.datetime.now()
         results[(scenario_name, controller)] = run_one(scenario_name, controller, run_dir, in_process=in_process)
         wall[(scenario_name, controller)] = (datetime.datetime.now() - start).total_seconds()
-    payload, region = load_scenario("payload"), load_scenario("operating_region")
+    payload = load_scenario("payload")
+    regions = {name: load_scenario(name) for name in REGION_SCENARIOS}
     fig7_runs = {c.upper(): results[("payload", c)][1] for c in ("fbl", "dflc", "fmrlc")}
-    fig8_runs = {c.upper(): results[("operating_region", c)][1] for c in ("dflc", "fmrlc")}
     payload_events = [e.time_s for e in payload.events]
     plot_channels(fig7_runs, os.path.join(out_dir, "fig7_payload.png"), PAPER_CHANNELS,
                   "Fig. 7 on our bench: payload picked at 20 s, placed at 40 s", payload_events)
     plot_errors(fig7_runs, os.path.join(out_dir, "fig7_payload_errors.png"), "payload: tracking errors",
                 payload_events)
-    plot_channels(fig8_runs, os.path.join(out_dir, "fig8_operating_region.png"), PAPER_CHANNELS,
-                  "Fig. 8 on our bench: X Y Z to 60 m, θ1 θ2 to π rad")
-    plot_errors(fig8_runs, os.path.join(out_dir, "fig8_operating_region_errors.png"),
-                "operating region: tracking errors")
+    for name, region in regions.items():
+        fig8_runs = {c.upper(): results[(name, c)][1] for c in ("dflc", "fmrlc")}
+        plot_channels(fig8_runs, os.path.join(out_dir, f"fig8_{name}.png"), PAPER_CHANNELS,
+                      f"Fig. 8 on our bench ({name}): X Y Z to 60 m, θ1 θ2 to π rad")
+        plot_errors(fig8_runs, os.path.join(out_dir, f"fig8_{name}_errors.png"), f"{name}: tracking errors")
 
     def verdict(agrees: bool) -> str:
         return "**agrees**" if agrees else "**disagrees**"
@@ -123,10 +128,8 @@ def reproduce(out_dir: str, in_process: bool = False) -> str:
     fbl_ok, fbl_text = tracks(fbl_series, fbl_metrics, payload)
     dflc_steady, dflc_text = steady_holding_error(results[("payload", "dflc")][1], results[("payload", "dflc")][0], payload)
     fmrlc_ok, fmrlc_text = tracks(results[("payload", "fmrlc")][1], results[("payload", "fmrlc")][0], payload)
-    dflc_region_ok, dflc_region_text = region_success(results[("operating_region", "dflc")][1],
-                                                      results[("operating_region", "dflc")][0], region)
-    fmrlc_region_ok, fmrlc_region_text = region_success(results[("operating_region", "fmrlc")][1],
-                                                        results[("operating_region", "fmrlc")][0], region)
+    region_verdicts = {(name, c): region_success(results[(name, c)][1], results[(name, c)][0], region)
+                       for name, region in regions.items() for c in ("dflc", "fmrlc")}
     fbl_unstable = not fbl_metrics["stable"]
     claims = [
         ("FBL tracks until the pick, then fails and goes unstable, even after release",
@@ -134,9 +137,13 @@ def reproduce(out_dir: str, in_process: bool = False) -> str:
         ("DFLC tracks but keeps a steady-state error while holding the payload",
          dflc_text, verdict(dflc_steady)),
         ("FMRLC tracks throughout (before, during and after holding)", fmrlc_text, verdict(fmrlc_ok)),
-        ("In the new operating region (60 m, π rad) DFLC fails", dflc_region_text, verdict(not dflc_region_ok)),
-        ("In the new operating region FMRLC succeeds", fmrlc_region_text, verdict(fmrlc_region_ok)),
     ]
+    for name in REGION_SCENARIOS:
+        ok, text = region_verdicts[(name, "dflc")]
+        claims.append((f"In the new operating region (60 m, π rad) DFLC fails — `{name}`", text, verdict(not ok)))
+    for name in REGION_SCENARIOS:
+        ok, text = region_verdicts[(name, "fmrlc")]
+        claims.append((f"In the new operating region FMRLC succeeds — `{name}`", text, verdict(ok)))
     lines = [
         "# Reproduction of the paper's experiments on the quadmanip bench",
         "",
@@ -160,7 +167,9 @@ def reproduce(out_dir: str, in_process: bool = False) -> str:
         f"- *steady-state error while holding*: a channel whose mean error over the holding window (30–40 s) is at "
         f"least {STEADY_ERROR_MIN} m / rad and {STEADY_ERROR_RATIO}× its mean error in the 5 s before the pick.",
         f"- *succeeds in the operating region*: stable, final error below {REGION_FINAL_FRACTION:.0%} and maximum "
-        f"error below {REGION_MAX_FRACTION:.0%} of each channel's move (60 m, π rad).",
+        f"error below {REGION_MAX_FRACTION:.0%} of each channel's move (60 m, π rad). The paper gives only the "
+        "end points, so both timings are flown: `operating_region` moves over 0–60 s, `operating_region_10s` "
+        "over the 10 s of the paper's other trajectories; the scenario files say why.",
         "",
         "## Figures",
         "",
@@ -168,10 +177,9 @@ def reproduce(out_dir: str, in_process: bool = False) -> str:
         "",
         "![Fig. 7 errors](fig7_payload_errors.png)",
         "",
-        "![Fig. 8 on our bench](fig8_operating_region.png)",
-        "",
-        "![Fig. 8 errors](fig8_operating_region_errors.png)",
-        "",
+        *(line for name in REGION_SCENARIOS for line in (
+            f"![Fig. 8 on our bench, {name}](fig8_{name}.png)", "",
+            f"![Fig. 8 errors, {name}](fig8_{name}_errors.png)", "")),
         "## Metrics per run",
         "",
         "| scenario | controller | stable | diverged at (s) | channel rms error X Y Z ψ θ1 θ2 | holding mean X Y Z ψ θ1 θ2 | RTF | wall (s) |",

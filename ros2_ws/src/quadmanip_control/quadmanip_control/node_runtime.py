@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import collections
 import json
+import os
 import signal
 import sys
 
@@ -43,7 +44,15 @@ def spin_until_signalled(node, drain=None) -> int:
     received = []
     for signum in (signal.SIGINT, signal.SIGTERM):
         signal.signal(signum, lambda number, _frame: received.append(number))
-    executor = SingleThreadedExecutor(context=node.context)
+    # rclpy's EventsExecutor spends far less per message than the SingleThreadedExecutor, which
+    # rebuilds its wait set for every callback (docs/BENCHMARKS.md); QUADMANIP_EXECUTOR=single
+    # selects the classic one.
+    if os.environ.get("QUADMANIP_EXECUTOR", "events") == "events":
+        from rclpy.experimental import EventsExecutor
+
+        executor = EventsExecutor(context=node.context)
+    else:
+        executor = SingleThreadedExecutor(context=node.context)
     executor.add_node(node)
     try:
         while not received:
