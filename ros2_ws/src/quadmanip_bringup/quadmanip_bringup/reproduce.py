@@ -193,7 +193,8 @@ def reproduce(out_dir: str, in_process: bool = False) -> str:
         rtf = metrics["real_time_factor"]
         lines.append(f"| {scenario_name} | {controller.upper()} | {metrics['stable']} | {diverged} | {rms} | {hold} | "
                      f"{rtf:.2f} | {wall[(scenario_name, controller)]:.0f} |")
-    lines += ["", "Per-run outputs (metrics.json, plots, and for graph runs the rosbag2 bag) are in `runs/`.", ""]
+    lines += ["", "Per-run outputs are in `runs/<scenario>-<controller>/`: metrics.json and plots, and for graph runs "
+              "the rosbag2 bag and every node's log (the copy committed under docs/ leaves those two out).", ""]
     path = os.path.join(out_dir, "REPRODUCTION.md")
     with open(path, "w", encoding="utf-8") as stream:
         stream.write("\n".join(lines))
