@@ -20,9 +20,10 @@ import sys
 import time
 
 HERE = os.path.dirname(os.path.abspath(__file__))
-for pkg in ("quadmanip_control",):
+for pkg in ("quadmanip_control", "quadmanip_bringup"):
     sys.path.insert(0, os.path.join(HERE, "..", "ros2_ws", "src", pkg))
 
+from quadmanip_bringup.bench import cpu_model  # noqa: E402
 from quadmanip_control.fmrlc import FMRLCController  # noqa: E402
 from quadmanip_control.interfaces import Measurement, Reference  # noqa: E402
 
@@ -41,17 +42,6 @@ def inputs(n: int, period_s: float):
                       (0.15,) * 6, (0.0,) * 6, (0.0,) * 6, (0.0,) * 6)
         pairs.append((m, r))
     return pairs
-
-
-def cpu_name() -> str:
-    try:
-        with open("/proc/cpuinfo", encoding="utf-8") as stream:
-            for line in stream:
-                if line.startswith("model name"):
-                    return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or "unknown CPU"
 
 
 def main() -> int:
@@ -76,7 +66,7 @@ def main() -> int:
     print(f"FMRLC step (6 learning channels + FLCx, FLCy + mixer), parameter set '{controller.parameter_set}'")
     print(f"  best {best:.1f} us, median {median:.1f} us per step over {args.repeats} x {args.steps} steps "
           f"(target <= {TARGET_US:.0f} us)")
-    print(f"  machine: {cpu_name()}, {os.cpu_count()} CPU(s), {platform.python_implementation()} "
+    print(f"  machine: {cpu_model()}, {os.cpu_count()} CPU(s), {platform.python_implementation()} "
           f"{platform.python_version()}, {platform.system()} {platform.release()}")
     return 0 if args.no_fail or median <= TARGET_US else 1
 

@@ -24,26 +24,17 @@ import platform
 import sys
 import time
 
-_SRC = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "ros2_ws", "src", "quadmanip_sim")
-if _SRC not in sys.path:
-    sys.path.insert(0, _SRC)
+for _package in ("quadmanip_sim", "quadmanip_bringup"):
+    _SRC = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "ros2_ws", "src", _package)
+    if _SRC not in sys.path:
+        sys.path.insert(0, _SRC)
 
 import numpy as np  # noqa: E402
 
+from quadmanip_bringup.bench import cpu_model  # noqa: E402
 from quadmanip_sim.params import load_plant_params  # noqa: E402
 from quadmanip_sim.plant import InitialState, Plant  # noqa: E402
 from quadmanip_sim.simulation import Simulation  # noqa: E402
-
-
-def cpu_model() -> str:
-    try:
-        with open("/proc/cpuinfo", encoding="utf-8") as stream:
-            for line in stream:
-                if line.startswith("model name"):
-                    return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or "unknown"
 
 
 CLOCK = time.perf_counter
