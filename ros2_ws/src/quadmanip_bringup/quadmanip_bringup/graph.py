@@ -3,6 +3,9 @@ as separate processes (resolved as ``ros2 run`` would), in a fresh ROS domain.
 
 The launcher watches ``scenario_status`` for the end and ``/clock`` for
 progress; it fails, naming the node, when a process dies or the run stalls.
+In lockstep the simulator runs with ``on_lockstep_timeout=stop``: when the
+command for a step never comes, its watchdog stops the run and the verdict
+names the controller, the executable that publishes ``command``.
 Processes are stopped in data-flow order (simulator first, recorder last,
 so the recorder drains everything that was published).
 """
@@ -17,17 +20,25 @@ from typing import Callable, Dict, List, Optional
 
 from quadmanip_bringup.processes import ExecutableNotFound, NodeProcess, reserved_domain, start_node, wait_for_nodes
 
+SIMULATOR_EXIT_LOCKSTEP_TIMEOUT = 3  # the simulator's watchdog stopped the run: the command publisher fell silent
 SIMULATOR_EXIT_VEHICLE_LOST = 4  # the simulator's exit code when the vehicle was lost: the run ends, not fails
 CONTROLLER_EXECUTABLES = {"fbl": "fbl_controller", "dflc": "dflc_controller", "fmrlc": "fmrlc_controller"}
 MODES = ("lockstep", "realtime")
 
 
 class GraphRunError(RuntimeError):
-    """The graph run failed; ``node`` names the culprit when one is known."""
+    """The graph run failed; ``node`` names the culprit when one is known.
 
-    def __init__(self, message: str, node: Optional[str] = None):
+    ``kind`` is one of node_died, lockstep_timeout, stalled, startup; ``sim_time_s``
+    is the sim time the launcher had seen when it gave up.
+    """
+
+    def __init__(self, message: str, node: Optional[str] = None, kind: str = "startup",
+                 sim_time_s: Optional[float] = None):
         super().__init__(message)
         self.node = node
+        self.kind = kind
+        self.sim_time_s = sim_time_s
 
 
 @dataclasses.dataclass
@@ -57,6 +68,7 @@ class GraphRunOutcome:
     recorded: Dict[str, int]
     vehicle_lost: bool  # the simulator ended the run early: the vehicle was lost (see its log)
     peak_rss_kb: Dict[str, Optional[int]]  # executable -> peak resident memory sampled just before the stop
+    failsafe: Optional[Dict[str, object]] = None  # realtime: {"engagements", "first_time_s"} from the simulator
 
 
 def _read_counts(path: str, key: str) -> Dict[str, int]:
@@ -141,10 +153,17 @@ def _run_graph_in_domain(config: GraphRunConfig, domain_id: int,
         for process in processes:
             if process.executable == "simulator" and process.returncode() == SIMULATOR_EXIT_VEHICLE_LOST:
                 return False
+            if process.executable == "simulator" and process.returncode() == SIMULATOR_EXIT_LOCKSTEP_TIMEOUT:
+                # the simulator waited for a command that never came: name the node that publishes `command`
+                silent = next((p.name for p in processes if p.executable == executable), executable)
+                raise GraphRunError(f"lockstep timeout: no command from {silent} (the publisher of 'command') "
+                                    f"at sim time {latest['t']:.3f} s; the simulator's watchdog stopped the run; "
+                                    f"simulator log {process.log_path}:\n{process.log_text(10)}",
+                                    node=silent, kind="lockstep_timeout", sim_time_s=latest["t"])
             if not process.alive():
                 raise GraphRunError(f"node {process.name} died (exit code {process.returncode()}) at sim time "
                                     f"{latest['t']:.3f} s; log {process.log_path}:\n{process.log_text(30)}",
-                                    node=process.name)
+                                    node=process.name, kind="node_died", sim_time_s=latest["t"])
         return True
 
     try:
@@ -159,10 +178,13 @@ def _run_graph_in_domain(config: GraphRunConfig, domain_id: int,
                            timeout_s=config.startup_timeout_s, processes=processes)
         except RuntimeError as error:
             dead = next((p.name for p in processes if not p.alive()), None)
-            raise GraphRunError(str(error), node=dead) from None
+            raise GraphRunError(str(error), node=dead, kind="startup", sim_time_s=0.0) from None
         start("quadmanip_sim", "simulator", {"mode": config.mode, "publish_rate_hz": config.publish_rate_hz,
                                              "real_time_factor": config.real_time_factor,
                                              "stats_file": stats("simulator"), "wait_for_subscribers": 3,  # recorder, trajectory, controller
+                                             # the watchdog stops a stalled lockstep run well before stall_timeout_s
+                                             "on_lockstep_timeout": "stop",
+                                             "lockstep_timeout_s": min(5.0, config.stall_timeout_s / 2),
                                              **_initial_state_parameters(config)})
         latest["last_progress"] = time.monotonic()
         vehicle_lost = False
@@ -178,7 +200,8 @@ def _run_graph_in_domain(config: GraphRunConfig, domain_id: int,
                 break
             if time.monotonic() - latest["last_progress"] > config.stall_timeout_s:
                 raise GraphRunError(f"run stalled: sim time stuck at {latest['t']:.3f} s for "
-                                    f"{config.stall_timeout_s} s with every node alive; logs in {log_dir}")
+                                    f"{config.stall_timeout_s} s with every node alive; logs in {log_dir}",
+                                    kind="stalled", sim_time_s=latest["t"])
             if progress is not None:
                 progress(latest["t"], time.monotonic() - wall_start)
         wall_time = time.monotonic() - wall_start
@@ -195,7 +218,16 @@ def _run_graph_in_domain(config: GraphRunConfig, domain_id: int,
         published.update(_read_counts(stats(name), "published"))
     return GraphRunOutcome(bag_dir=bag_dir, log_dir=log_dir, sim_time_s=latest["t"], wall_time_s=wall_time,
                            published=published, recorded=_read_counts(stats("recorder"), "recorded"),
-                           vehicle_lost=vehicle_lost, peak_rss_kb=peak_rss)
+                           vehicle_lost=vehicle_lost, peak_rss_kb=peak_rss,
+                           failsafe=_read_stats(stats("simulator")).get("failsafe"))
+
+
+def _read_stats(path: str) -> Dict[str, object]:
+    try:
+        with open(path, encoding="utf-8") as stream:
+            return dict(json.load(stream))
+    except (OSError, ValueError):
+        return {}
 
 
 def _stop_rank(process: NodeProcess) -> int:

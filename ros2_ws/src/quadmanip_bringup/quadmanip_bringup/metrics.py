@@ -86,3 +86,18 @@ def run_metrics(series: TimeSeries, scenario: Scenario, controller: str, mode: s
         "channels": channel_metrics(series, scenario, duration_s),
         "messages": messages or {},
     }
+
+
+FAILURE_KINDS = ("node_died", "lockstep_timeout", "stalled", "startup", "failsafe")
+
+
+def failure_entry(kind: str, node: Optional[str], sim_time_s: Optional[float], message: str) -> dict:
+    """The ``failure`` entry of a failed run's metrics.json: what failed, which node, at what sim time.
+
+    Added beside the usual keys (a successful run has none), so readers of
+    metrics.json that do not know it are unaffected.
+    """
+    if kind not in FAILURE_KINDS:
+        raise ValueError(f"failure kind: must be one of {list(FAILURE_KINDS)}, got {kind!r}")
+    return {"kind": kind, "node": node, "sim_time_s": None if sim_time_s is None else float(sim_time_s),
+            "message": message.splitlines()[0] if message else ""}

@@ -16,11 +16,14 @@ vehicle is held where it was first seen.
 from __future__ import annotations
 
 import math
+import random
+import time
 from typing import Callable, Dict, Optional
 
 from quadmanip_msgs.msg import ActuatorCommand, ControllerStatus, Setpoint, State
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.clock import Clock, ClockType
+from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
 from rclpy.node import Node
 from rclpy.qos import QoSDurabilityPolicy, QoSProfile, QoSReliabilityPolicy
 
@@ -53,7 +56,7 @@ def state_problem(msg: State) -> Optional[str]:
     for field in _MEASURED_FIELDS:
         values = getattr(msg, field)
         if not all(math.isfinite(v) for v in values):
-            return f"state field {field} is not finite: {list(values)}"
+            return f"state field {field} is not finite: {[float(v) for v in values]}"
     return None
 
 
@@ -65,7 +68,7 @@ def setpoint_problem(msg: Setpoint) -> Optional[str]:
     for field in _SETPOINT_FIELDS:
         values = getattr(msg, field)
         if len(values) != 6 or not all(math.isfinite(v) for v in values):
-            return f"setpoint field {field} must be 6 finite numbers, got {list(values)}"
+            return f"setpoint field {field} must be 6 finite numbers, got {[float(v) for v in values]}"
     return None
 
 
@@ -99,6 +102,16 @@ def status_message(header, step: int, controller: str, output: ControlOutput) ->
 class ControllerNode(Node):
     def __init__(self, law_name: str, factory: ControllerFactory):
         super().__init__(f"{law_name}_controller")
+        try:
+            config, vehicle_config, period_s, fault_seed = self.declare_parameters_checked(law_name)
+        except (InvalidParameterTypeException, InvalidParameterValueException) as error:
+            raise ValueError(f"parameter of the wrong type or value: {error}") from None
+        self.published = PublishCounts()
+        self.controller = factory(config or None, load_nominal_vehicle(vehicle_config or None), period_s)
+        self._setup(fault_seed, period_s)
+
+    def declare_parameters_checked(self, law_name: str):
+        """Declare every parameter; a wrong type raises rclpy's exception (turned into a ValueError above)."""
         config = self.declare_parameter("config", "", ParameterDescriptor(
             description=f"path of the {law_name} gains YAML; empty = the installed config/{law_name}.yaml")).value
         vehicle_config = self.declare_parameter("vehicle_config", "", ParameterDescriptor(
@@ -109,8 +122,29 @@ class ControllerNode(Node):
             description="wall s a state waits for its setpoint before the last valid one is held")).value
         self.stats_file = self.declare_parameter("stats_file", "", ParameterDescriptor(
             description="optional JSON file for the per-topic publish counts written at shutdown")).value
-        self.published = PublishCounts()
-        self.controller = factory(config or None, load_nominal_vehicle(vehicle_config or None), period_s)
+        # Test-only fault injection (issue 10; `quadmanip run --drop-commands/--command-delay`): off by default.
+        self.fault_drop_probability = self.declare_parameter("fault_drop_probability", 0.0, ParameterDescriptor(
+            description="TEST-ONLY fault injection: fraction of commands not published (0 = none), 0..1")).value
+        fault_seed = self.declare_parameter("fault_seed", 0, ParameterDescriptor(
+            description="TEST-ONLY: seed of the drop draws, so a faulty run is repeatable")).value
+        self.fault_command_delay_s = self.declare_parameter("fault_command_delay_s", 0.0, ParameterDescriptor(
+            description="TEST-ONLY fault injection: wall seconds each command is held back before publishing")).value
+        if not 0.0 <= self.fault_drop_probability <= 1.0:  # refuses NaN too
+            raise ValueError("parameter fault_drop_probability: must be in [0, 1], "
+                             f"got {self.fault_drop_probability!r}")
+        if not (math.isfinite(self.fault_command_delay_s) and self.fault_command_delay_s >= 0.0):
+            raise ValueError(f"parameter fault_command_delay_s: must be a finite number >= 0 s, "
+                             f"got {self.fault_command_delay_s!r}")
+        self.fault_rng = random.Random(fault_seed)
+        self.dropped_steps = 0
+        if not (math.isfinite(period_s) and period_s > 0.0):
+            raise ValueError(f"parameter period_s: must be a finite number > 0 s, got {period_s!r}")
+        if not (math.isfinite(self.setpoint_timeout_s) and self.setpoint_timeout_s > 0.0):
+            raise ValueError(f"parameter setpoint_timeout_s: must be a finite number > 0 s, "
+                             f"got {self.setpoint_timeout_s!r}")
+        return config, vehicle_config, period_s, fault_seed
+
+    def _setup(self, fault_seed: int, period_s: float) -> None:
         self.states: Dict[int, State] = {}
         self.setpoints: Dict[int, Setpoint] = {}
         self.last_answered: Optional[int] = None
@@ -123,7 +157,24 @@ class ControllerNode(Node):
         self.create_subscription(State, "state", self.on_state, STREAM_QOS)
         self.create_subscription(Setpoint, "setpoint", self.on_setpoint, STREAM_QOS)
         self.create_timer(0.05, self.check_setpoint_timeout, clock=self.steady)
+        if self.fault_drop_probability > 0.0 or self.fault_command_delay_s > 0.0:
+            self.get_logger().warning(f"FAULT INJECTION (test only): drop probability {self.fault_drop_probability}"
+                                      f" (seed {fault_seed}), command delay {self.fault_command_delay_s} s")
         self.get_logger().info(f"{self.controller.name} controller up, period {period_s} s")
+
+    def send_command(self, command: ActuatorCommand) -> bool:
+        """Publish a command, unless a test-only fault drops or delays it; False when dropped."""
+        if self.fault_drop_probability > 0.0 and self.fault_rng.random() < self.fault_drop_probability:
+            self.dropped_steps += 1
+            self.get_logger().warning(f"FAULT INJECTION: dropped the command for step {command.step} "
+                                      f"({self.dropped_steps} so far)", throttle_duration_sec=WARN_THROTTLE_S)
+            return False
+        if self.fault_command_delay_s > 0.0:
+            # blocking on purpose: the node answers nothing else meanwhile, so commands reach the simulator
+            # S late and at most 1/S per wall second (what a stalled or overloaded controller looks like)
+            time.sleep(self.fault_command_delay_s)
+        self.published.publish(self.command_pub, command)
+        return True
 
     def on_state(self, msg: State) -> None:
         if self.last_answered is not None and msg.step == 0 and self.last_answered > 0:
@@ -132,7 +183,7 @@ class ControllerNode(Node):
             self.last_answered, self.states, self.setpoints = None, {}, {}
         if self.last_answered is not None and msg.step <= self.last_answered:
             if msg.step == self.last_answered and self.last_command is not None:
-                self.published.publish(self.command_pub, self.last_command)  # a re-sent state: same answer
+                self.send_command(self.last_command)  # a re-sent state: same answer (a dropped one stays dropped)
             return
         problem = state_problem(msg)
         if problem:
@@ -177,9 +228,9 @@ class ControllerNode(Node):
         command = ActuatorCommand(header=state.header, step=step, controller=self.controller.name)
         command.rotor_speeds = [float(v) for v in output.rotor_speeds]
         command.joint_torques = [float(v) for v in output.joint_torques]
-        self.published.publish(self.command_pub, command)
+        sent = self.send_command(command)
         self.published.publish(self.status_pub, status_message(state.header, step, self.controller.name, output))
-        self.last_answered, self.last_command = step, command
+        self.last_answered, self.last_command = step, (command if sent else None)
         for buffer in (self.states, self.setpoints, self.state_arrival):
             for old in [k for k in buffer if k <= step]:
                 del buffer[old]

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 from quadmanip_msgs.msg import PayloadEvent, ScenarioStatus, Setpoint, State
 from rcl_interfaces.msg import ParameterDescriptor
+from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
 from rclpy.node import Node
 from rclpy.qos import QoSDurabilityPolicy, QoSProfile, QoSReliabilityPolicy
 
@@ -45,12 +46,16 @@ def payload_event_message(event, stamp, step: int) -> PayloadEvent:
 class TrajectoryNode(Node):
     def __init__(self):
         super().__init__("trajectory")
-        name = self.declare_parameter("scenario", "payload", ParameterDescriptor(
-            description="scenario name (config/scenarios/<name>.yaml) or path of a scenario YAML")).value
-        self.event_lead_s = self.declare_parameter("event_lead_s", 0.1, ParameterDescriptor(
-            description="s of sim time before its due time at which a payload event is published")).value
-        self.stats_file = self.declare_parameter("stats_file", "", ParameterDescriptor(
-            description="optional JSON file for the per-topic publish counts written at shutdown")).value
+        try:
+            name = self.declare_parameter("scenario", "payload", ParameterDescriptor(
+                description="scenario name (config/scenarios/<name>.yaml) or path of a scenario YAML")).value
+            self.event_lead_s = self.declare_parameter("event_lead_s", 0.1, ParameterDescriptor(
+                description="s of sim time before its due time at which a payload event is published")).value
+            self.stats_file = self.declare_parameter("stats_file", "", ParameterDescriptor(
+                description="optional JSON file for the per-topic publish counts written at shutdown")).value
+        except (InvalidParameterTypeException, InvalidParameterValueException) as error:
+            # a wrong type is a configuration error (exit 2, one line), not a crash
+            raise ValueError(f"parameter of the wrong type or value: {error}") from None
         self.published = PublishCounts()
         if not self.event_lead_s > 0.0:
             raise ValueError(f"parameter event_lead_s: must be > 0 s, got {self.event_lead_s!r}")

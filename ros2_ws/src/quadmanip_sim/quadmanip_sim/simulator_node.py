@@ -15,6 +15,8 @@ to the declared failsafe when the command is older than
 
 from __future__ import annotations
 
+import json
+
 from quadmanip_msgs.msg import ActuatorCommand, PayloadEvent, State
 from nav_msgs.msg import Odometry
 from rclpy.clock import Clock as RosClock, ClockType
@@ -38,6 +40,7 @@ STREAM_QOS = QoSProfile(depth=100, reliability=QoSReliabilityPolicy.RELIABLE,
 EVENT_QOS = QoSProfile(depth=50, reliability=QoSReliabilityPolicy.RELIABLE,
                        history=QoSHistoryPolicy.KEEP_LAST, durability=QoSDurabilityPolicy.TRANSIENT_LOCAL)
 WARN_THROTTLE_S = 1.0
+EXIT_LOCKSTEP_TIMEOUT = 3  # exit code when the lockstep watchdog stopped the run (on_lockstep_timeout=stop)
 EXIT_VEHICLE_LOST = 4  # exit code when the run ended because the vehicle was lost (not a node failure)
 LOST_EXIT_DELAY_S = 1.0  # wall s between losing the vehicle and exiting, so the last state is delivered
 
@@ -53,6 +56,9 @@ class SimulatorNode(Node):
         self.held_command = ((0.0,) * 4, (0.0, 0.0))  # realtime zero-order hold: rotors, torques
         self.held_since_step = 0
         self.failsafe_active = False
+        self.failsafe_first_time_s = None  # sim s the failsafe first engaged (realtime), for the run's metrics
+        self.failsafe_engagements = 0
+        self.lockstep_timeout_time_s = None
         self.lost = False
         self.waiting_since = None
         self.steady = RosClock(clock_type=ClockType.STEADY_TIME)
@@ -126,7 +132,10 @@ class SimulatorNode(Node):
                 f"lockstep: no valid command for step {step} on '{self.resolve_topic_name('command')}' "
                 f"for {waited:.1f} s ({publishers} publisher(s) on it)", throttle_duration_sec=5.0)
             if self.config.on_lockstep_timeout == "stop":
-                raise SystemExit(3)
+                self.lockstep_timeout_time_s = self.simulation.observe()[1] / 1e9
+                self.get_logger().error(f"lockstep watchdog: stopping the run at step {step} "
+                                        f"(on_lockstep_timeout=stop, exit code {EXIT_LOCKSTEP_TIMEOUT})")
+                raise SystemExit(EXIT_LOCKSTEP_TIMEOUT)
 
     # --- inputs -------------------------------------------------------------------------
     def on_command(self, msg: ActuatorCommand) -> None:
@@ -205,6 +214,9 @@ class SimulatorNode(Node):
             # Declared failsafe: equal rotor speeds at the plant's hover speed, joints unpowered.
             if not self.failsafe_active:
                 self.failsafe_active = True
+                self.failsafe_engagements += 1
+                if self.failsafe_first_time_s is None:
+                    self.failsafe_first_time_s = self.simulation.observe()[1] / 1e9
                 self.get_logger().error(f"command older than {self.config.command_timeout_periods} periods: "
                                         f"failsafe (all rotors at hover speed {self.hover_speed:.1f} rad/s, "
                                         f"joint torques 0)")
@@ -214,8 +226,22 @@ class SimulatorNode(Node):
             self.publish_state()
 
 
+def write_stats(node: SimulatorNode) -> None:
+    """Publish counts plus the faults the simulator detected (read by the launcher for metrics.json)."""
+    path = node.config.stats_file
+    if not path:
+        return
+    node.published.write(path)
+    with open(path, encoding="utf-8") as stream:
+        stats = json.load(stream)
+    stats["failsafe"] = {"engagements": node.failsafe_engagements, "first_time_s": node.failsafe_first_time_s}
+    stats["lockstep_timeout_time_s"] = node.lockstep_timeout_time_s
+    with open(path, "w", encoding="utf-8") as stream:
+        json.dump(stats, stream, indent=1)
+
+
 def main() -> None:
-    run_node("simulator", SimulatorNode, at_exit=lambda node: node.published.write(node.config.stats_file))
+    run_node("simulator", SimulatorNode, at_exit=write_stats)
 
 
 if __name__ == "__main__":

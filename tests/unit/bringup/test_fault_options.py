@@ -1,0 +1,43 @@
+"""Fault-injection options of ``quadmanip run`` and the ``failure`` entry of metrics.json (no graph)."""
+
+import argparse
+
+import pytest
+
+from quadmanip_bringup.cli import FaultInjection, main, parse_kill
+from quadmanip_bringup.metrics import failure_entry
+
+
+def test_no_fault_gives_no_controller_parameters():
+    assert FaultInjection().controller_parameters() == {}
+
+
+def test_faults_become_the_controllers_test_only_parameters():
+    assert FaultInjection(drop_commands=0.25, seed=3).controller_parameters() == {
+        "fault_drop_probability": 0.25, "fault_seed": 3, "fault_command_delay_s": 0.0}
+
+
+def test_kill_values():
+    assert parse_kill("simulator@0") == ("simulator", 0.0)
+    with pytest.raises(argparse.ArgumentTypeError, match="NODE@T"):
+        parse_kill("simulator@nan")
+
+
+@pytest.mark.parametrize("option, value, message", [
+    ("--drop-commands", "1.5", "must be a fraction in [0, 1]"),
+    ("--command-delay", "-1", "must be a finite number of seconds >= 0"),
+    ("--command-delay", "inf", "must be a finite number of seconds >= 0"),
+])
+def test_out_of_range_fault_options_are_refused_by_the_parser(option, value, message, capsys):
+    with pytest.raises(SystemExit) as exit_info:
+        main(["run", "--scenario", "hover", "--controller", "dflc", option, value])
+    assert exit_info.value.code == 2
+    assert message in capsys.readouterr().err
+
+
+def test_failure_entry_keeps_the_first_line_and_checks_the_kind():
+    entry = failure_entry("lockstep_timeout", "quadmanip_control/dflc_controller", 0.804, "first\nsecond")
+    assert entry == {"kind": "lockstep_timeout", "node": "quadmanip_control/dflc_controller",
+                     "sim_time_s": 0.804, "message": "first"}
+    with pytest.raises(ValueError, match="failure kind: must be one of"):
+        failure_entry("oops", None, None, "")
