@@ -39,11 +39,13 @@ import sys
 import time
 from typing import Callable, Dict, List, Optional, Tuple
 
+from quadmanip_control.registry import CONTROLLERS as REGISTERED_CONTROLLERS
+
 from quadmanip_bringup.processes import reserved_domain, ros_environment
 
 REPORT_KEYS = ("dds_round_trip_us", "lockstep_rtf", "lockstep_ratio_to_bound", "in_process_rtf",
                "in_process_us_per_step", "step_cost_us", "recorder_loss", "peak_rss_kb", "machine", "software")
-CONTROLLERS = ("fbl", "dflc", "fmrlc")
+CONTROLLERS = tuple(REGISTERED_CONTROLLERS)  # fbl, dflc, fmrlc
 PERIOD_NS = 2_000_000  # 500 Hz, the default publish period the targets are stated for
 
 # Issue 9's targets (a benchmark, not a test).

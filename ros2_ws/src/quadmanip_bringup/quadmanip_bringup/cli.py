@@ -22,6 +22,8 @@ import sys
 import time
 from typing import Dict, Optional, Tuple
 
+from quadmanip_control.registry import CONTROLLERS as REGISTERED_CONTROLLERS
+
 from quadmanip_bringup.graph import GraphRunError  # no rclpy at import time
 from quadmanip_bringup.metrics import failure_entry, run_metrics
 
@@ -280,7 +282,7 @@ def main(argv=None) -> int:
     sub = parser.add_subparsers(dest="command", required=True)
     run = sub.add_parser("run", help="run one scenario with one controller")
     run.add_argument("--scenario", required=True, help="scenario name (payload, operating_region, hover) or YAML path")
-    run.add_argument("--controller", required=True, choices=("fbl", "dflc", "fmrlc"))
+    run.add_argument("--controller", required=True, choices=tuple(REGISTERED_CONTROLLERS))
     run.add_argument("--mode", default="lockstep", choices=("lockstep", "realtime"))
     run.add_argument("--out", help="output directory (default runs/<scenario>-<controller>-<time>)")
     run.add_argument("--duration", type=float, help="stop after this many seconds of sim time")

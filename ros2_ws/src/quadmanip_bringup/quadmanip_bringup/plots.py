@@ -25,6 +25,16 @@ def _mark_events(axis, events: Sequence[float]) -> None:
         axis.axvline(t, color="0.6", linestyle=":", linewidth=1)
 
 
+def _save(figure, path: str, title: str) -> str:
+    """Title, lay out, write the PNG and free the figure; returns ``path``."""
+    if title:
+        figure.suptitle(title)
+    figure.tight_layout()
+    figure.savefig(path, dpi=110)
+    plt.close(figure)
+    return path
+
+
 def plot_channels(runs: Dict[str, TimeSeries], path: str, channels: Sequence[str] = PAPER_CHANNELS,
                   title: str = "", events: Sequence[float] = ()) -> str:
     """Reference and actual of ``channels`` for each run (label -> series), one panel per channel."""
@@ -42,12 +52,7 @@ def plot_channels(runs: Dict[str, TimeSeries], path: str, channels: Sequence[str
         axis.grid(True, alpha=0.3)
     axes[0, 0].legend(loc="best", fontsize=8)
     axes[-1, 0].set_xlabel("sim time [s]")
-    if title:
-        figure.suptitle(title)
-    figure.tight_layout()
-    figure.savefig(path, dpi=110)
-    plt.close(figure)
-    return path
+    return _save(figure, path, title)
 
 
 def plot_errors(runs: Dict[str, TimeSeries], path: str, title: str = "", events: Sequence[float] = ()) -> str:
@@ -61,12 +66,7 @@ def plot_errors(runs: Dict[str, TimeSeries], path: str, title: str = "", events:
     axes[0, 0].legend(loc="best", fontsize=8)
     for axis in axes[-1]:
         axis.set_xlabel("sim time [s]")
-    if title:
-        figure.suptitle(title)
-    figure.tight_layout()
-    figure.savefig(path, dpi=110)
-    plt.close(figure)
-    return path
+    return _save(figure, path, title)
 
 
 def plot_actuators(series: TimeSeries, path: str, title: str = "", events: Sequence[float] = ()) -> str:
@@ -82,12 +82,7 @@ def plot_actuators(series: TimeSeries, path: str, title: str = "", events: Seque
         _mark_events(axis, events)
         axis.grid(True, alpha=0.3)
         axis.legend(loc="best", fontsize=8, ncol=4)
-    if title:
-        figure.suptitle(title)
-    figure.tight_layout()
-    figure.savefig(path, dpi=110)
-    plt.close(figure)
-    return path
+    return _save(figure, path, title)
 
 
 def write_run_plots(series: TimeSeries, out_dir: str, label: str, title: str,

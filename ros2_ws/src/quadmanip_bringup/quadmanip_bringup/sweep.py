@@ -48,8 +48,9 @@ from typing import Dict, List, Optional, Sequence
 import yaml
 
 from quadmanip_control.channels import SETPOINT_CHANNELS
+from quadmanip_control.registry import CONTROLLERS as REGISTERED_CONTROLLERS
 
-CONTROLLERS = ("fbl", "dflc", "fmrlc")
+CONTROLLERS = tuple(REGISTERED_CONTROLLERS)  # fbl, dflc, fmrlc
 METRICS = ("rms", "max_abs", "hold_mean")  # per channel, from metrics.json
 MARKDOWN_CHANNELS = ("X", "Y", "Z", "theta2")  # the channels the payload moves most (README, Fig. 7)
 

@@ -57,6 +57,15 @@ def _wrap_angle(angle: float) -> float:
     return (angle + math.pi) % (2.0 * math.pi) - math.pi
 
 
+def _check_channels(gains: Mapping[str, Any], where: str) -> None:
+    """Exactly the eight FLC channels, or a DFLCConfigError naming what is missing or unknown."""
+    missing = [c for c in FLC_CHANNELS if c not in gains]
+    unknown = sorted(set(gains) - set(FLC_CHANNELS))
+    if missing or unknown:
+        raise DFLCConfigError(f"{where}: need exactly the channels {list(FLC_CHANNELS)}; "
+                              f"missing {missing}, unknown {unknown}")
+
+
 class DFLCController(Controller):
     """The DFLC law of Fig. 5 behind the shared Controller interface.
 
@@ -74,11 +83,7 @@ class DFLCController(Controller):
         super().__init__(period_s)
         if not isinstance(gains, Mapping):
             raise DFLCConfigError(f"gains: expected a mapping of {list(FLC_CHANNELS)}, got {type(gains).__name__}")
-        missing = [c for c in FLC_CHANNELS if c not in gains]
-        unknown = sorted(set(gains) - set(FLC_CHANNELS))
-        if missing or unknown:
-            raise DFLCConfigError(f"gains: need exactly the channels {list(FLC_CHANNELS)}; "
-                                  f"missing {missing}, unknown {unknown}")
+        _check_channels(gains, "gains")
         if defuzzification not in DEFUZZIFICATIONS:
             raise DFLCConfigError(f"defuzzification: must be one of {DEFUZZIFICATIONS}, got {defuzzification!r}")
         try:
@@ -185,11 +190,7 @@ def parse_config(data: Any, source: str = "<mapping>") -> dict:
         where = f"{source}: gain_sets.{name}"
         if not isinstance(gain_set, Mapping):
             raise DFLCConfigError(f"{where}: expected a mapping of channels to [k_e, k_c, k_u]")
-        missing = [c for c in FLC_CHANNELS if c not in gain_set]
-        unknown = sorted(set(gain_set) - set(FLC_CHANNELS))
-        if missing or unknown:
-            raise DFLCConfigError(f"{where}: need exactly the channels {list(FLC_CHANNELS)}; "
-                                  f"missing {missing}, unknown {unknown}")
+        _check_channels(gain_set, where)
         parsed = {}
         for c in FLC_CHANNELS:
             triple = gain_set[c]
