@@ -1,9 +1,9 @@
 #!/usr/bin/env python3
 """Benchmark of the simulator core alone (no ROS): dynamics, physics step, publish period.
 
-Prints microseconds per dynamics evaluation (the plant's own path: prepare
-the state's terms + solve for these inputs + qdd; and the public
-``accelerations()`` call with its numpy conversions), per RK4 physics step
+Prints microseconds per dynamics evaluation (inside the compiled RK4
+kernel, and the public ``accelerations()`` call with its conversions), the
+cost of one call from Python into the kernel, per RK4 physics step
 and per publish period (events + clip + integrate + observation, i.e. one
 lockstep cycle of quadmanip_sim.simulation.Simulation without a controller),
 the simulated seconds per wall second, and the machine with its load.
@@ -32,6 +32,8 @@ for _package in ("quadmanip_sim", "quadmanip_bringup"):
 import numpy as np  # noqa: E402
 
 from quadmanip_bringup.bench import cpu_model  # noqa: E402
+from quadmanip_sim.integrator import rk4_advance  # noqa: E402
+from quadmanip_sim.jit import ENABLED as JIT  # noqa: E402
 from quadmanip_sim.params import load_plant_params  # noqa: E402
 from quadmanip_sim.plant import InitialState, Plant  # noqa: E402
 from quadmanip_sim.simulation import Simulation  # noqa: E402
@@ -70,17 +72,13 @@ def main() -> None:
     plant.apply_actuators(*command)
     q, qd = plant.q, plant.qd
     dyn = plant.dynamics
-    ql, qdl = q.tolist(), qd.tolist()
     omega, torque = plant.rotor_speeds, plant.joint_torques
-    terms = dyn.prepare(ql, qdl)
+    x, h = np.concatenate((q, qd)), params.physics_step
 
-    def evaluation() -> None:  # what each RK4 stage costs (Plant._derivative)
-        k = dyn.prepare(ql, qdl)
-        dyn.qdd_from_body_accelerations(k, dyn.body_accelerations(k, omega, torque))
-
-    t_eval = best_of(evaluation, repeats=9, number=2000)
-    t_prepare = best_of(lambda: dyn.prepare(ql, qdl), repeats=9, number=2000)
-    t_solve = best_of(lambda: dyn.body_accelerations(terms, omega, torque), repeats=9, number=2000)
+    # Inside the kernel: (100 RK4 steps - 0 steps) / 400 evaluations; 0 steps is the call overhead.
+    t_call = best_of(lambda: rk4_advance(dyn.packed_body, x, omega, torque, h, 0), repeats=9, number=2000)
+    t_100 = best_of(lambda: rk4_advance(dyn.packed_body, x, omega, torque, h, 100), repeats=9, number=50)
+    t_eval = (t_100 - t_call) / 400
     t_dyn = best_of(lambda: dyn.accelerations(q, qd, *command), repeats=9, number=2000)
 
     def step() -> None:  # one physics step from the same state each time (no drift of the state)
@@ -97,12 +95,7 @@ def main() -> None:
         sim.observe()
         sim.advance(*command)
 
-    def observation() -> None:  # with the state's terms prepared afresh, as after an advance
-        sim.plant.apply_actuators(*command)  # drops the cached solution, keeps nothing else ...
-        sim.plant._terms = None  # ... and this drops the prepared terms (benchmark only)
-        sim.plant.observation()
-
-    t_obs = best_of(observation, repeats=9, number=500)
+    t_obs = best_of(sim.plant.observation, repeats=9, number=500)
     sim.reset(initial)
     t_period = best_of(cycle, repeats=9, number=200)
 
@@ -117,12 +110,12 @@ def main() -> None:
           f"numpy {np.__version__}, load average {os.getloadavg()[0]:.2f}, clock {args.clock}")
     print(f"physics step {params.physics_step * 1e3:g} ms, publish period {args.period_ns / 1e6:g} ms "
           f"({sim.substeps} RK4 steps per period)")
-    print(f"dynamics evaluation (prepare + solve + qdd): {t_eval * 1e6:8.1f} us")
-    print(f"  prepare (kinematics, M_u factor, h_u):     {t_prepare * 1e6:8.1f} us")
-    print(f"  solve for one set of inputs:               {t_solve * 1e6:8.1f} us")
-    print(f"  public accelerations(q, qd, ...) -> numpy: {t_dyn * 1e6:8.1f} us")
-    print(f"physics step (RK4, 4 evals):                 {t_step * 1e6:8.1f} us")
-    print(f"observation (terms shared with next stage):  {t_obs * 1e6:8.1f} us")
+    print(f"compiled kernels: {'yes' if JIT else 'no (QUADMANIP_JIT=0)'}")
+    print(f"dynamics evaluation inside the RK4 kernel:   {t_eval * 1e6:8.2f} us")
+    print(f"one call into the RK4 kernel (0 steps):      {t_call * 1e6:8.2f} us")
+    print(f"public accelerations(q, qd, ...) -> numpy:   {t_dyn * 1e6:8.1f} us")
+    print(f"physics step (Plant.advance, 1 RK4 step):    {t_step * 1e6:8.1f} us")
+    print(f"observation (State k):                       {t_obs * 1e6:8.1f} us")
     print(f"publish period (observe + advance):          {t_period * 1e6:8.1f} us")
     print(f"throughput: {periods * sim.period_s:g} simulated s in {wall:.3f} wall s = "
           f"{periods * sim.period_s / wall:.2f} simulated s per wall s (core alone, best-of timings above)")

@@ -74,4 +74,10 @@ if ! colcon build --symlink-install --event-handlers console_cohesion- summary+ 
   tail -n 40 "$repo/ros2_ws/log/setup-build.log" >&2
   die "colcon build failed; full log: ros2_ws/log/setup-build.log"
 fi
-say "built in $((SECONDS - start)) s; use it with: source scripts/env.sh"
+say "built in $((SECONDS - start)) s"
+
+# --- numba kernels: compile once into their caches, not in the first node or test --
+# shellcheck disable=SC1091
+source "$repo/scripts/env.sh"
+python "$repo/scripts/compile_kernels.py" || die "compiling the numba kernels failed (see above)"
+say "ready; use it with: source scripts/env.sh"

@@ -9,29 +9,30 @@ dampers), so an implicit or adaptive method would buy nothing. Inputs are
 held constant over a step (zero-order hold), so the derivative does not
 depend on time.
 
-The state is a list of floats: for 16 numbers, a list comprehension costs
-what a numpy expression does, and it saves the conversions to and from the
-plain-float dynamics.
+It is a numba kernel around ``dynamics.state_derivative``: a whole publish
+period (several physics steps, four dynamics evaluations each) is one call
+from Python.
 """
 
 from __future__ import annotations
 
-from typing import Callable, List, Optional, Sequence
+from quadmanip_sim.dynamics import state_derivative, unpack_body
+from quadmanip_sim.jit import kernel
 
-Derivative = Callable[[List[float]], Sequence[float]]
 
+@kernel
+def rk4_advance(packed_body, x, rotor_speeds, joint_torques, h, steps):
+    """``steps`` RK4 steps of size h (s) of dx/dt = state_derivative(body, x, inputs); returns the new x (16,).
 
-def rk4_step(derivative: Derivative, x: Sequence[float], h: float,
-             k1: Optional[Sequence[float]] = None) -> List[float]:
-    """One RK4 step of size h (s) of dx/dt = derivative(x); returns the new state.
-
-    ``k1``: derivative(x) if the caller already has it (saves one evaluation).
+    ``packed_body``: ``dynamics.pack_body`` of the plant's constants.
     """
-    if k1 is None:
-        k1 = derivative(list(x))
+    body = unpack_body(packed_body)
     half = 0.5 * h
-    k2 = derivative([a + half * b for a, b in zip(x, k1)])
-    k3 = derivative([a + half * b for a, b in zip(x, k2)])
-    k4 = derivative([a + h * b for a, b in zip(x, k3)])
     sixth = h / 6.0
-    return [a + sixth * (b1 + 2.0 * (b2 + b3) + b4) for a, b1, b2, b3, b4 in zip(x, k1, k2, k3, k4)]
+    for _ in range(steps):
+        k1 = state_derivative(body, x, rotor_speeds, joint_torques)
+        k2 = state_derivative(body, x + half * k1, rotor_speeds, joint_torques)
+        k3 = state_derivative(body, x + half * k2, rotor_speeds, joint_torques)
+        k4 = state_derivative(body, x + h * k3, rotor_speeds, joint_torques)
+        x = x + sixth * (k1 + 2.0 * (k2 + k3) + k4)
+    return x

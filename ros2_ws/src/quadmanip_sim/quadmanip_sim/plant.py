@@ -5,13 +5,10 @@ the applied (clipped) actuator values and the payload. Actuators are held
 constant (zero-order hold) until the next ``apply_actuators``; ``advance``
 integrates in whole RK4 physics steps.
 
-Cost: the state is a plain list of 16 floats (numpy only at the public
-properties), and the input-independent terms of the current state
-(``QuadManipulatorDynamics.prepare``: kinematics, factored mass matrix, bias)
-are kept until the state or the payload changes. So ``observation`` (qdd and
-the arm wrench with the held inputs) and the first RK4 stage of the next
-``advance`` (with the new inputs) share one preparation; the published values
-are exactly those of a fresh evaluation (same arithmetic, same inputs).
+Cost: the state is a float array x = (q, qd) of 16; one ``advance`` is one
+call into the compiled RK4 (``integrator.rk4_advance``) and one
+``observation`` one call into ``dynamics.observation_terms``, so the
+interpreter runs only the validation and the conversions.
 """
 
 from __future__ import annotations
@@ -22,8 +19,8 @@ from typing import Optional, Sequence, Tuple
 
 import numpy as np
 
-from quadmanip_sim.dynamics import QuadManipulatorDynamics, body_rates
-from quadmanip_sim.integrator import rk4_step
+from quadmanip_sim.dynamics import QuadManipulatorDynamics, observation_terms
+from quadmanip_sim.integrator import rk4_advance
 from quadmanip_sim.params import PlantParams
 from quadmanip_sim.payload import Payload
 
@@ -105,21 +102,19 @@ class Plant:
     def reset(self, initial: Optional[InitialState] = None, payload: Optional[Payload] = None) -> None:
         """Set the state (default: hanging arm at rest at the origin), rotors stopped, zero joint torques."""
         initial = initial if initial is not None else InitialState()
-        self._x = list(initial.position + initial.euler + initial.joint_position
-                       + initial.velocity + initial.euler_rates + initial.joint_velocity)
+        self._x = np.array(initial.position + initial.euler + initial.joint_position
+                           + initial.velocity + initial.euler_rates + initial.joint_velocity)
         self._rotor_speeds = (0.0, 0.0, 0.0, 0.0)
         self._joint_torques = (0.0, 0.0)
         self.dynamics.set_payload(payload)
-        self._terms = None  # StateTerms of self._x, or None: prepared on first use
-        self._y = None  # body accelerations y' at self._x with the held inputs, or None
 
     @property
     def q(self) -> np.ndarray:
-        return np.array(self._x[:8])
+        return self._x[:8].copy()
 
     @property
     def qd(self) -> np.ndarray:
-        return np.array(self._x[8:])
+        return self._x[8:].copy()
 
     @property
     def payload(self) -> Optional[Payload]:
@@ -150,7 +145,6 @@ class Plant:
                         joint_torques: Sequence[float]) -> Tuple[Tuple[float, ...], Tuple[float, ...]]:
         """Clip and hold the inputs until the next call; returns the applied values."""
         self._rotor_speeds, self._joint_torques = self.clip_actuators(rotor_speeds, joint_torques)
-        self._y = None  # the state's terms stay valid: they do not depend on the inputs
         return self._rotor_speeds, self._joint_torques
 
     @property
@@ -162,18 +156,6 @@ class Plant:
         return self._joint_torques
 
     # --- time ------------------------------------------------------------------------
-    def _derivative(self, x: list, terms=None) -> list:
-        """dx/dt = (qd, qdd) with the held inputs; ``terms``: dynamics.prepare of x if already known."""
-        dyn = self.dynamics
-        k = dyn.prepare(x[:8], x[8:]) if terms is None else terms
-        y = dyn.body_accelerations(k, self._rotor_speeds, self._joint_torques)
-        return x[8:] + list(dyn.qdd_from_body_accelerations(k, y))
-
-    def _state_terms(self):
-        if self._terms is None:
-            self._terms = self.dynamics.prepare(self._x[:8], self._x[8:])
-        return self._terms
-
     def substeps(self, duration_s: float) -> int:
         """Number of physics steps in duration_s; error unless it is a whole multiple (1e-9 relative)."""
         if isinstance(duration_s, bool) or not isinstance(duration_s, (int, float)) \
@@ -188,19 +170,16 @@ class Plant:
     def advance(self, duration_s: float) -> int:
         """Integrate duration_s with the held actuators; returns the number of physics steps taken."""
         n = self.substeps(duration_s)
-        x, h = self._x, self.physics_step
+        dyn = self.dynamics
         try:
-            # Stage 1 of the first step reuses the current state's terms (e.g. from observation()).
-            x = rk4_step(self._derivative, x, h, k1=self._derivative(x, self._state_terms()))
-            for _ in range(n - 1):
-                x = rk4_step(self._derivative, x, h)
-        except (ArithmeticError, ValueError) as error:  # e.g. 1/cos(theta) at the singularity, cos(inf)
+            x = rk4_advance(dyn.packed_body, self._x, self._rotor_speeds, self._joint_torques, self.physics_step, n)
+        except (ArithmeticError, ValueError) as error:  # 1/cos(theta) at the singularity; cos(inf) uncompiled
             raise PlantDivergedError(f"state left the finite numbers within {duration_s} s ({error}); "
-                                     f"last finite state q={self._x[:8]}") from None
-        if not all(map(math.isfinite, x)):
-            raise PlantDivergedError(f"state not finite after {duration_s} s; last finite state q={self._x[:8]}")
+                                     f"last finite state q={self._x[:8].tolist()}") from None
+        if not np.isfinite(x).all():
+            raise PlantDivergedError(f"state not finite after {duration_s} s; last finite state "
+                                     f"q={self._x[:8].tolist()}")
         self._x = x
-        self._terms = self._y = None
         return n
 
     # --- payload --------------------------------------------------------------------------
@@ -214,8 +193,7 @@ class Plant:
             raise PlantInputError(f"payload: expected a Payload, got {payload!r}")
         if self.payload is not None:
             raise PayloadStateError(f"pick: already holding a payload of {self.payload.mass} kg; place it first")
-        self.dynamics.set_payload(payload)
-        self._terms = self._y = None  # link 2 changed: M_u and h_u change
+        self.dynamics.set_payload(payload)  # link 2 changed: M_u and h_u change
 
     def place(self) -> Payload:
         """Release the payload at rest relative to the gripper (qd continuous); returns it."""
@@ -223,38 +201,33 @@ class Plant:
         if payload is None:
             raise PayloadStateError("place: no payload is held")
         self.dynamics.set_payload(None)
-        self._terms = self._y = None
         return payload
 
     # --- outputs --------------------------------------------------------------------------
-    def _body_accelerations(self):
-        if self._y is None:
-            self._y = self.dynamics.body_accelerations(self._state_terms(), self._rotor_speeds, self._joint_torques)
-        return self._y
-
     def accelerations(self) -> np.ndarray:
-        """qdd at the current state with the held actuators (cached until something changes)."""
-        return np.array(self.dynamics.qdd_from_body_accelerations(self._state_terms(), self._body_accelerations()))
+        """qdd at the current state with the held actuators."""
+        return self.dynamics.accelerations(self._x[:8], self._x[8:], self._rotor_speeds, self._joint_torques)
 
     def observation(self) -> Observation:
         """State k as published; arm_force/arm_moment with qdd from the state and the held (applied) inputs."""
-        x = self._x
-        q, qd = x[:8], x[8:]
-        force, moment = self.dynamics.arm_wrench(self._state_terms(), self._body_accelerations())
-        payload = self.payload
+        dyn = self.dynamics
+        rates, force, moment, gripper = observation_terms(dyn.packed_body, self._x, self._rotor_speeds,
+                                                          self._joint_torques)
+        x = self._x.tolist()
+        payload = dyn.payload
         return Observation(
-            position=tuple(q[0:3]),
-            velocity=tuple(qd[0:3]),
-            euler=tuple(q[3:6]),
-            euler_rates=tuple(qd[3:6]),
-            body_rates=body_rates(q[3:6], qd[3:6]),
-            joint_position=tuple(q[6:8]),
-            joint_velocity=tuple(qd[6:8]),
+            position=tuple(x[0:3]),
+            velocity=tuple(x[8:11]),
+            euler=tuple(x[3:6]),
+            euler_rates=tuple(x[11:14]),
+            body_rates=rates,
+            joint_position=tuple(x[6:8]),
+            joint_velocity=tuple(x[14:16]),
             rotor_speeds=self._rotor_speeds,
             joint_torques=self._joint_torques,
             payload_attached=payload is not None,
             payload_mass=payload.mass if payload is not None else 0.0,
             arm_force=force,
             arm_moment=moment,
-            end_effector_position=self.dynamics.gripper_position(q, self._state_terms().R),
+            end_effector_position=gripper,
         )

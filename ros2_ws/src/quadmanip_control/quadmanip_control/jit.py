@@ -1,0 +1,29 @@
+"""Compile this package's numeric kernels with numba (identical copy in quadmanip_sim and quadmanip_control).
+
+``@kernel`` marks a plain-Python function of floats, tuples and float arrays
+as a numba ``njit`` kernel, cached on disk next to its module (the first
+process compiles it, later ones load it; ``scripts/setup.sh`` warms the cache).
+No ``fastmath``: the compiled code keeps IEEE semantics, so it computes what
+the interpreter computes (checked by tests/unit/sim/test_sim_compiled.py).
+
+``QUADMANIP_JIT=0`` runs the same functions as plain Python: slower by
+orders of magnitude, but steppable in a debugger and measurable by coverage.
+Both packages keep their own copy so that the plant and the controllers do
+not depend on each other: edit both.
+"""
+
+from __future__ import annotations
+
+import os
+
+ENABLED = os.environ.get("QUADMANIP_JIT", "1") != "0"
+
+if ENABLED:
+    import numba
+
+
+def kernel(function):
+    """The compiled function (or ``function`` itself with QUADMANIP_JIT=0)."""
+    if not ENABLED:
+        return function
+    return numba.njit(cache=True, nogil=True)(function)

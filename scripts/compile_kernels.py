@@ -1,0 +1,33 @@
+#!/usr/bin/env python3
+"""Compile the numba kernels of the plant and the controllers into their on-disk caches.
+
+``scripts/setup.sh`` runs this after the build, so that no node process and
+no test pays the compilation (several seconds per package) the first time
+it starts. It flies a short closed loop in process with every controller,
+which calls every kernel of the stepping path. Run it with the workspace
+sourced (``source scripts/env.sh``); it prints what it did and how long it took.
+"""
+
+from __future__ import annotations
+
+import time
+
+from quadmanip_bringup.runner import run_in_process
+from quadmanip_control.registry import CONTROLLERS, make_controller
+from quadmanip_control.scenario import load_scenario
+from quadmanip_sim import jit
+
+
+def main() -> None:
+    if not jit.ENABLED:
+        print("compile_kernels: QUADMANIP_JIT=0, nothing to compile")
+        return
+    start = time.perf_counter()
+    scenario = load_scenario("payload")
+    for name in CONTROLLERS:
+        run_in_process(scenario, make_controller(name), duration_s=0.02)
+    print(f"compile_kernels: plant and {', '.join(CONTROLLERS)} kernels ready in {time.perf_counter() - start:.1f} s")
+
+
+if __name__ == "__main__":
+    main()

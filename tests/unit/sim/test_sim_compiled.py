@@ -1,0 +1,49 @@
+"""The compiled plant (numba kernels) computes exactly what the same code computes in the interpreter.
+
+The kernels in quadmanip_sim.dynamics and quadmanip_sim.integrator are plain
+Python compiled without fastmath, so compiling must not change a single bit.
+QUADMANIP_JIT is read at import, so the interpreted run is a subprocess.
+"""
+
+import json
+import os
+import subprocess
+import sys
+import textwrap
+
+FLIGHT = textwrap.dedent("""
+    import json
+    from quadmanip_sim.jit import ENABLED
+    from quadmanip_sim.params import load_plant_params
+    from quadmanip_sim.payload import Payload
+    from quadmanip_sim.plant import InitialState, Plant
+
+    plant = Plant(load_plant_params(), InitialState(
+        velocity=(0.3, -0.2, 1.0), euler=(0.2, -0.1, 0.5), euler_rates=(1.0, -0.7, 0.5),
+        joint_position=(0.5, -0.4), joint_velocity=(2.0, -1.5)))
+    plant.pick(Payload(0.15, (0.02, -0.01, -0.14), [[2e-5, 1e-6, 0.0], [1e-6, 3e-5, 2e-6], [0.0, 2e-6, 4e-5]]))
+    hover = plant.hover_rotor_speed()
+    rows = []
+    for step in range(25):
+        s = 1.0 + 0.02 * ((step % 5) - 2)
+        plant.apply_actuators([hover * s, hover / s, hover * 1.01, hover * 0.99], [0.2 * s, -0.1])
+        plant.advance(0.002)
+        obs = plant.observation()
+        rows.append(plant.q.tolist() + plant.qd.tolist() + list(obs.body_rates) + list(obs.arm_force)
+                    + list(obs.arm_moment) + list(obs.end_effector_position))
+    print(json.dumps({"compiled": ENABLED, "rows": rows}))
+""")
+
+
+def fly(jit: str) -> dict:
+    env = dict(os.environ, QUADMANIP_JIT=jit)
+    done = subprocess.run([sys.executable, "-c", FLIGHT], env=env, capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    return json.loads(done.stdout)
+
+
+def test_compiled_plant_equals_interpreted_bit_for_bit():
+    compiled, interpreted = fly("1"), fly("0")
+    assert compiled["compiled"] and not interpreted["compiled"]
+    assert len(compiled["rows"]) == 25
+    assert compiled["rows"] == interpreted["rows"]  # floats through JSON repr: exact
