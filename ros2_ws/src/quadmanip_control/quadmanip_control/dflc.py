@@ -94,6 +94,7 @@ class DFLCController(Controller):
             raise DFLCConfigError(str(error)) from None
         self._flc = {c: ScaledFLC(self.gains[c], section_iv_engine(defuzzification))
                      for c in FLC_CHANNELS[2:]}
+        self._flcs = tuple(self._flc[c] for c in FLC_CHANNELS[2:])  # Z phi theta psi theta1 theta2, for update()
         self.vehicle = vehicle
         self.mixer = Mixer.from_vehicle(vehicle)
         self.weight_offset = vehicle.hover_thrust  # N, paper IV: "equal to the total weight"
@@ -123,33 +124,32 @@ class DFLCController(Controller):
         m, r = measurement, reference
         phi, theta, psi = m.euler
         phi_rate, theta_rate, psi_rate = m.euler_rates
+        position, velocity = r.position, r.velocity
         theta_d, phi_d, e_xb, e_yb = self.position_flc.update(m, r)
-        flc = self._flc
-        errors = {
-            "Z": (r.position[Z] - m.position[2], r.velocity[Z] - m.velocity[2]),
-            "phi": (phi_d - phi, -phi_rate),
-            "theta": (theta_d - theta, -theta_rate),
-            "psi": (_wrap_angle(r.position[PSI] - psi), r.velocity[PSI] - psi_rate),
-            "theta1": (r.position[THETA1] - m.joint_position[0], r.velocity[THETA1] - m.joint_velocity[0]),
-            "theta2": (r.position[THETA2] - m.joint_position[1], r.velocity[THETA2] - m.joint_velocity[1]),
-        }
-        out = {c: flc[c](*errors[c]) for c in errors}
-        thrust = out["Z"] + self.weight_offset
-        requested = (thrust, out["phi"], out["theta"], out["psi"])
-        mixed = self.mixer.speeds_from_wrench(*requested)
+        flc_z, flc_phi, flc_theta, flc_psi, flc_theta1, flc_theta2 = self._flcs
+        e_z = position[Z] - m.position[2]
+        e_phi = phi_d - phi
+        e_theta = theta_d - theta
+        e_psi = _wrap_angle(position[PSI] - psi)
+        e_theta1 = position[THETA1] - m.joint_position[0]
+        e_theta2 = position[THETA2] - m.joint_position[1]
+        thrust = flc_z(e_z, velocity[Z] - m.velocity[2]) + self.weight_offset
+        ta1 = flc_phi(e_phi, -phi_rate)
+        ta2 = flc_theta(e_theta, -theta_rate)
+        ta3 = flc_psi(e_psi, velocity[PSI] - psi_rate)
+        tau1 = flc_theta1(e_theta1, velocity[THETA1] - m.joint_velocity[0])
+        tau2 = flc_theta2(e_theta2, velocity[THETA2] - m.joint_velocity[1])
+        requested = (thrust, ta1, ta2, ta3)
+        mixed = self.mixer.speeds_from_wrench(thrust, ta1, ta2, ta3)
         lim1, lim2 = self.joint_torque_limit
-        torques = (max(-lim1, min(lim1, out["theta1"])), max(-lim2, min(lim2, out["theta2"])))
+        torques = (max(-lim1, min(lim1, tau1)), max(-lim2, min(lim2, tau2)))
 
-        channels = {"X": ChannelStatus(error=e_xb, output=theta_d), "Y": ChannelStatus(error=e_yb, output=phi_d)}
-        channels["Z"] = ChannelStatus(error=errors["Z"][0], output=thrust)
-        for c in ("phi", "theta", "psi"):
-            channels[c] = ChannelStatus(error=errors[c][0], output=out[c])
-        channels["theta1"] = ChannelStatus(error=errors["theta1"][0], output=torques[0])
-        channels["theta2"] = ChannelStatus(error=errors["theta2"][0], output=torques[1])
-        status = ControllerStatusData(channels=channels, mixer_saturated=mixed.saturated,
-                                      mixer_action=mixed.action, requested_wrench=requested,
-                                      achieved_wrench=mixed.achieved)
-        return ControlOutput(rotor_speeds=mixed.rotor_speeds, joint_torques=torques, status=status)
+        channels = {"X": ChannelStatus(e_xb, theta_d), "Y": ChannelStatus(e_yb, phi_d),
+                    "Z": ChannelStatus(e_z, thrust), "phi": ChannelStatus(e_phi, ta1),
+                    "theta": ChannelStatus(e_theta, ta2), "psi": ChannelStatus(e_psi, ta3),
+                    "theta1": ChannelStatus(e_theta1, torques[0]), "theta2": ChannelStatus(e_theta2, torques[1])}
+        status = ControllerStatusData(channels, mixed.saturated, mixed.action, requested, mixed.achieved)
+        return ControlOutput(mixed.rotor_speeds, torques, status)
 
 
 def _number(value: Any, key: str) -> float:

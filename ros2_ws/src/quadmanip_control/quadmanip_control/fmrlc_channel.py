@@ -16,24 +16,37 @@ are active, so at most four rules fire and every step is O(1).
 from __future__ import annotations
 
 import math
-from collections import deque
-from typing import Optional, Sequence, Tuple
+from typing import Optional, Tuple
 
 import numpy as np
 
-from quadmanip_control.fuzzy import TriangularPartition
+from quadmanip_control.fuzzy import FuzzyError, TriangularPartition, fuzzify
+from quadmanip_control.jit import kernel
 
 N_SETS = 11  # sets per input universe (paper V.A)
 
 # Active sets of one input: ((index, membership), ...), at most two entries.
 Active = Tuple[Tuple[int, float], ...]
 
+# A channel's numeric state, one float array (so one kernel argument); each part holds a view of its slice.
+GAINS = slice(0, 2)  # g_e, g_c of the fuzzy controller (the auto-tuner rewrites them)
+REFERENCE = slice(2, 5)  # reference model: started (0/1), y_m(k-1), r(k-1)
+TUNER = slice(5, 8)  # auto-tuner: max|e|, max|c| of the current block, steps in it
+HISTORY = slice(8, 10)  # modifier: entries remembered (<= d), next slot of the ring
+PREVIOUS = slice(10, 13)  # channel: have a previous step (0/1), e(k-1), y_e(k-1)
+STATE_SIZE = 13
+
+# The channel's constant parameters, one float array read by the step kernel.
+(P_A, P_B, P_INV_T, P_WRAP, P_UNIFORM, P_INV_STEP, P_G_U, P_G_YE, P_G_YC, P_G_P, P_THRESHOLD, P_LIMIT,
+ P_WINDOW, P_E_FLOOR, P_C_FLOOR, P_D) = range(16)
+
 
 class FmrlcError(ValueError):
     """An FMRLC parameter, rule base or rule-base file broke a rule; the message names it."""
 
 
-def _clipped_weight(mu: float) -> float:
+@kernel
+def _clipped_weight(mu):
     """Area of a symmetric output triangle clipped at level mu, over its base width.
 
     The area is w (mu - mu^2/2) (``fuzzy.clipped_triangle_area``); every output
@@ -41,6 +54,25 @@ def _clipped_weight(mu: float) -> float:
     gravity and only this factor matters.
     """
     return mu - 0.5 * mu * mu
+
+
+@kernel
+def _sum_cog(table, i, n_i, mu_i0, mu_i1, j, n_j, mu_j0, mu_j1, scale):
+    """scale * Passino's COG of the fired rules: e-sets i (, i+1), c-sets j (, j+1), min premise."""
+    num = den = 0.0
+    for a in range(n_i):
+        mu_e = mu_i0 if a == 0 else mu_i1
+        for b in range(n_j):
+            mu_c = mu_j0 if b == 0 else mu_j1
+            w = _clipped_weight(mu_e if mu_e < mu_c else mu_c)
+            num += table[i + a, j + b] * w
+            den += w
+    return scale * num / den
+
+
+def _sets(active: Active) -> tuple:
+    """``active`` (consecutive sets, from TriangularPartition.active) as the kernels' (i, n, mu_i, mu_i+1)."""
+    return active[0][0], len(active), active[0][1], active[-1][1]
 
 
 class FuzzyController:
@@ -51,33 +83,43 @@ class FuzzyController:
     output triangles of the fired rules, min premise and min implication.
     ``centers[i][j]`` is the normalised output-set centre of the rule whose
     premise is (e-set i, c-set j); all start at zero and learning moves them.
+    ``centers`` is an (11, 11) array changed in place only, so the channel's
+    kernel and this object always see the same rule base.
     """
 
-    def __init__(self, g_e: float, g_c: float, g_u: float, partition: TriangularPartition):
+    def __init__(self, g_e: float, g_c: float, g_u: float, partition: TriangularPartition,
+                 gains: Optional[np.ndarray] = None):
+        self._gains = np.zeros(2) if gains is None else gains  # g_e, g_c (a view of the channel's state)
         self.g_e = float(g_e)
         self.g_c = float(g_c)
         self.g_u = float(g_u)
         self._partition = partition
-        # list of lists: scalar indexing is several times cheaper than numpy's
-        self.centers = [[0.0] * N_SETS for _ in range(N_SETS)]
+        self.centers = np.zeros((N_SETS, N_SETS))
+
+    @property
+    def g_e(self) -> float:
+        return float(self._gains[0])
+
+    @g_e.setter
+    def g_e(self, value: float) -> None:
+        self._gains[0] = value
+
+    @property
+    def g_c(self) -> float:
+        return float(self._gains[1])
+
+    @g_c.setter
+    def g_c(self, value: float) -> None:
+        self._gains[1] = value
 
     def output(self, e: float, c: float) -> Tuple[float, Active, Active]:
         """Return (u, active e-sets, active c-sets) for error e and change of error c."""
         active_e = self._partition.active(e * self.g_e)
         active_c = self._partition.active(c * self.g_c)
-        num = den = 0.0
-        centers = self.centers
-        for i, mu_e in active_e:
-            row = centers[i]
-            for j, mu_c in active_c:
-                w = _clipped_weight(mu_e if mu_e < mu_c else mu_c)
-                num += row[j] * w
-                den += w
-        return self.g_u * num / den, active_e, active_c
+        return _sum_cog(self.centers, *_sets(active_e), *_sets(active_c), self.g_u), active_e, active_c
 
     def reset(self) -> None:
-        for row in self.centers:
-            row[:] = [0.0] * N_SETS
+        self.centers[:] = 0.0
 
     @property
     def rule_base(self) -> np.ndarray:
@@ -91,7 +133,18 @@ class FuzzyController:
             raise FmrlcError(f"rule base: expected shape ({N_SETS}, {N_SETS}), got {array.shape}")
         if not np.all(np.isfinite(array)):
             raise FmrlcError("rule base: every centre must be finite")
-        self.centers = [list(map(float, row)) for row in array]
+        self.centers[:] = array
+
+
+@kernel
+def _reference_step(a, b, state, r):
+    """One step of the reference model on its state slice (REFERENCE); returns y_m(k)."""
+    if state[0] == 0.0:  # start at rest on the first reference (steady state)
+        state[0], state[1], state[2] = 1.0, r, r
+        return r
+    y_m = a * state[1] + b * (r + state[2])
+    state[1], state[2] = y_m, r
+    return y_m
 
 
 class ReferenceModel:
@@ -109,7 +162,7 @@ class ReferenceModel:
     learning acts on the raw tracking error of that loop.
     """
 
-    def __init__(self, tau_c: float, period_s: float):
+    def __init__(self, tau_c: float, period_s: float, state: Optional[np.ndarray] = None):
         if not tau_c > 0.0:
             raise FmrlcError(f"tau_c: must be > 0 s, got {tau_c!r}")
         self.tau_c = float(tau_c)
@@ -117,20 +170,13 @@ class ReferenceModel:
         denominator = 2.0 * self.effective_tau_c + period_s
         self.a = (2.0 * self.effective_tau_c - period_s) / denominator
         self.b = period_s / denominator
-        self._y_m: Optional[float] = None
-        self._r_prev = 0.0
+        self._state = np.zeros(3) if state is None else state  # started, y_m(k-1), r(k-1)
 
     def update(self, r: float) -> float:
-        if self._y_m is None:  # start at rest on the first reference (steady state)
-            self._y_m, self._r_prev = r, r
-            return r
-        self._y_m = self.a * self._y_m + self.b * (r + self._r_prev)
-        self._r_prev = r
-        return self._y_m
+        return float(_reference_step(self.a, self.b, self._state, float(r)))
 
     def reset(self) -> None:
-        self._y_m = None
-        self._r_prev = 0.0
+        self._state[:] = 0.0
 
 
 class InverseModel:
@@ -148,20 +194,13 @@ class InverseModel:
         self.g_yc = float(g_yc)
         self.g_p = float(g_p)
         self._partition = partition
-        self.centers = [[min(1.0, max(-1.0, (i + j - 2 * (N_SETS // 2)) / 5.0)) for j in range(N_SETS)]
-                        for i in range(N_SETS)]
+        self.centers = np.array([[min(1.0, max(-1.0, (i + j - 2 * (N_SETS // 2)) / 5.0)) for j in range(N_SETS)]
+                                 for i in range(N_SETS)])
 
     def output(self, y_e: float, y_c: float) -> float:
-        num = den = 0.0
-        centers = self.centers
         active_c = self._partition.active(y_c * self.g_yc)
-        for i, mu_e in self._partition.active(y_e * self.g_ye):
-            row = centers[i]
-            for j, mu_c in active_c:
-                w = _clipped_weight(mu_e if mu_e < mu_c else mu_c)
-                num += row[j] * w
-                den += w
-        return self.g_p * num / den
+        active_e = self._partition.active(y_e * self.g_ye)
+        return float(_sum_cog(self.centers, *_sets(active_e), *_sets(active_c), self.g_p))
 
 
 class KnowledgeBaseModifier:
@@ -182,7 +221,7 @@ class KnowledgeBaseModifier:
     """
 
     def __init__(self, controller: FuzzyController, delay_steps: int, deadband: float, g_p: float,
-                 center_limit: Optional[float] = None):
+                 center_limit: Optional[float] = None, history: Optional[np.ndarray] = None):
         if not (isinstance(delay_steps, int) and delay_steps >= 1):
             raise FmrlcError(f"d: must be an integer >= 1 (steps), got {delay_steps!r}")
         if center_limit is not None and not center_limit > 0.0:
@@ -191,33 +230,55 @@ class KnowledgeBaseModifier:
         self.d = delay_steps
         self.threshold = float(deadband) * float(g_p)
         self.center_limit = None if center_limit is None else float(center_limit)
-        self._history: deque = deque(maxlen=delay_steps)
+        # The rules fired at the last d steps, a ring of (i, n_i, j, n_j): e-sets i (, i+1), c-sets j (, j+1).
+        self._fired = np.zeros((delay_steps, 4), dtype=np.int64)
+        self._history = np.zeros(2) if history is None else history  # entries remembered, next slot
+
+    @property
+    def _limit(self) -> float:
+        return math.inf if self.center_limit is None else self.center_limit  # inf clips nothing
 
     def remember(self, active_e: Active, active_c: Active) -> None:
         """Record the rules that fired at this step (call after ``modify``)."""
-        self._history.append((active_e, active_c))
+        i, n_i, _, _ = _sets(active_e)
+        j, n_j, _, _ = _sets(active_c)
+        _remember(self._fired, self._history, self.d, i, n_i, j, n_j)
 
     def modify(self, p: float) -> float:
         """Apply p(k) to the rules that fired at step k - d; return the p applied."""
-        if abs(p) < self.threshold:
-            return 0.0
-        if len(self._history) < self.d:  # fewer than d steps so far: no rule to blame
-            return p
-        active_e, active_c = self._history[0]
-        shift = p / self._controller.g_u
-        centers = self._controller.centers
-        limit = self.center_limit
-        for i, _ in active_e:
-            row = centers[i]
-            for j, _ in active_c:
-                value = row[j] + shift
-                if limit is not None:
-                    value = limit if value > limit else (-limit if value < -limit else value)
-                row[j] = value
-        return p
+        return float(_modify(self._controller.centers, self._fired, self._history, self.d, self.threshold,
+                             self._controller.g_u, self._limit, float(p)))
 
     def reset(self) -> None:
-        self._history.clear()
+        self._fired[:] = 0
+        self._history[:] = 0.0
+
+
+@kernel
+def _remember(fired, history, d, i, n_i, j, n_j):
+    """Put the rules fired now in the ring, over the oldest entry once d are kept."""
+    slot = int(history[1])
+    fired[slot, 0], fired[slot, 1], fired[slot, 2], fired[slot, 3] = i, n_i, j, n_j
+    history[1] = (slot + 1) % d
+    if history[0] < d:
+        history[0] += 1.0
+
+
+@kernel
+def _modify(rules, fired, history, d, threshold, g_u, limit, p):
+    """KnowledgeBaseModifier.modify on arrays: shift the rules fired at k - d (the oldest entry) by p/g_u."""
+    if abs(p) < threshold:
+        return 0.0
+    if history[0] < d:  # fewer than d steps so far: no rule to blame
+        return p
+    slot = int(history[1])
+    i, n_i, j, n_j = fired[slot, 0], fired[slot, 1], fired[slot, 2], fired[slot, 3]
+    shift = p / g_u
+    for a in range(n_i):
+        for b in range(n_j):
+            value = rules[i + a, j + b] + shift
+            rules[i + a, j + b] = limit if value > limit else (-limit if value < -limit else value)
+    return p
 
 
 class AutoTuner:
@@ -232,7 +293,7 @@ class AutoTuner:
     """
 
     def __init__(self, controller: FuzzyController, window_s: float, period_s: float,
-                 e_floor: float, c_floor: float, enabled: bool = True):
+                 e_floor: float, c_floor: float, enabled: bool = True, state: Optional[np.ndarray] = None):
         if not window_s > 0.0:
             raise FmrlcError(f"T_a: must be > 0 s, got {window_s!r}")
         if not (e_floor > 0.0 and c_floor > 0.0):
@@ -243,32 +304,78 @@ class AutoTuner:
         self.c_floor = float(c_floor)
         self.enabled = bool(enabled)
         self._g_e0, self._g_c0 = controller.g_e, controller.g_c
-        self._max_e = self._max_c = 0.0
-        self._count = 0
+        self._state = np.zeros(3) if state is None else state  # max|e|, max|c|, steps in this block
 
     def observe(self, e: float, c: float) -> None:
-        if not self.enabled:
-            return
-        e, c = abs(e), abs(c)
-        if e > self._max_e:
-            self._max_e = e
-        if c > self._max_c:
-            self._max_c = c
-        self._count += 1
-        if self._count == self.window_steps:
-            self._controller.g_e = 1.0 / (self._max_e if self._max_e > self.e_floor else self.e_floor)
-            self._controller.g_c = 1.0 / (self._max_c if self._max_c > self.c_floor else self.c_floor)
-            self._max_e = self._max_c = 0.0
-            self._count = 0
+        if self.enabled:
+            _observe(self._state, self._controller._gains, self.window_steps, self.e_floor, self.c_floor,
+                     float(e), float(c))
 
     def reset(self) -> None:
         self._controller.g_e, self._controller.g_c = self._g_e0, self._g_c0
-        self._max_e = self._max_c = 0.0
-        self._count = 0
+        self._state[:] = 0.0
 
 
-def _wrap(angle: float) -> float:
+@kernel
+def _observe(state, gains, window_steps, e_floor, c_floor, e, c):
+    """AutoTuner.observe on arrays: state = TUNER slice, gains = (g_e, g_c), rewritten at a block's end."""
+    e, c = abs(e), abs(c)
+    if e > state[0]:
+        state[0] = e
+    if c > state[1]:
+        state[1] = c
+    state[2] += 1.0
+    if state[2] == window_steps:
+        gains[0] = 1.0 / (state[0] if state[0] > e_floor else e_floor)
+        gains[1] = 1.0 / (state[1] if state[1] > c_floor else c_floor)
+        state[0] = state[1] = state[2] = 0.0
+
+
+@kernel
+def _wrap(angle):
     return (angle + math.pi) % (2.0 * math.pi) - math.pi
+
+
+@kernel
+def _channel_step(rules, inverse_rules, centres, params, state, fired, learning, tune, r, y):
+    """LearningChannel.update on arrays: (0, u, e, c, y_m, y_e, y_c, p), or (1, x, 0...) if an input x is not finite.
+
+    The same kernels as the parts' methods, in the order of the docstring of
+    LearningChannel; the state is changed as those methods change it.
+    """
+    y_m = _reference_step(params[P_A], params[P_B], state[REFERENCE], r)
+    e = r - y
+    y_e = y_m - y
+    if params[P_WRAP] != 0.0:
+        e, y_e = _wrap(e), _wrap(y_e)
+    previous = state[PREVIOUS]
+    c = 0.0 if previous[0] == 0.0 else (e - previous[1]) * params[P_INV_T]
+    y_c = 0.0 if previous[0] == 0.0 else (y_e - previous[2]) * params[P_INV_T]
+    previous[0], previous[1], previous[2] = 1.0, e, y_e
+    gains = state[GAINS]
+    if tune:
+        _observe(state[TUNER], gains, params[P_WINDOW], params[P_E_FLOOR], params[P_C_FLOOR], e, c)
+    uniform, inv_step = params[P_UNIFORM] != 0.0, params[P_INV_STEP]
+    i, n_i, mu_i0, mu_i1 = fuzzify(centres, uniform, inv_step, e * gains[0])
+    if n_i == 0:
+        return 1, e * gains[0], 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+    j, n_j, mu_j0, mu_j1 = fuzzify(centres, uniform, inv_step, c * gains[1])
+    if n_j == 0:
+        return 1, c * gains[1], 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+    u = _sum_cog(rules, i, n_i, mu_i0, mu_i1, j, n_j, mu_j0, mu_j1, params[P_G_U])
+    p = 0.0
+    if learning:
+        jy, n_jy, mu_jy0, mu_jy1 = fuzzify(centres, uniform, inv_step, y_c * params[P_G_YC])
+        if n_jy == 0:
+            return 1, y_c * params[P_G_YC], 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+        iy, n_iy, mu_iy0, mu_iy1 = fuzzify(centres, uniform, inv_step, y_e * params[P_G_YE])
+        if n_iy == 0:
+            return 1, y_e * params[P_G_YE], 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+        p = _sum_cog(inverse_rules, iy, n_iy, mu_iy0, mu_iy1, jy, n_jy, mu_jy0, mu_jy1, params[P_G_P])
+        p = _modify(rules, fired, state[HISTORY], params[P_D], params[P_THRESHOLD], params[P_G_U],
+                    params[P_LIMIT], p)
+    _remember(fired, state[HISTORY], int(params[P_D]), i, n_i, j, n_j)
+    return 0, u, e, c, y_m, y_e, y_c, p
 
 
 class LearningChannel:
@@ -278,6 +385,10 @@ class LearningChannel:
     auto-tuner; u(k) from the rule base as it stands; y_e(k), y_c(k), p(k);
     shift the rules that fired at k - d; remember the rules that fired at k.
     With ``wrap_angle`` the errors e and y_e are taken modulo 2 pi (yaw).
+
+    The step is one kernel call (``_channel_step``) on one state array whose
+    slices the parts hold, so the parts' methods and the step see the same
+    state. The parts' parameters are read once, at construction.
     """
 
     def __init__(self, name: str, period_s: float, *, g_e: float, g_c: float, g_u: float,
@@ -296,11 +407,26 @@ class LearningChannel:
         self.period_s = float(period_s)
         self.wrap_angle = bool(wrap_angle)
         partition = partition or TriangularPartition.uniform(N_SETS, -1.0, 1.0)
-        self.controller = FuzzyController(g_e, g_c, g_u, partition)
-        self.reference_model = ReferenceModel(tau_c, period_s)
+        self._state = np.zeros(STATE_SIZE)
+        self.controller = FuzzyController(g_e, g_c, g_u, partition, gains=self._state[GAINS])
+        self.reference_model = ReferenceModel(tau_c, period_s, state=self._state[REFERENCE])
         self.inverse_model = InverseModel(g_ye, g_yc, g_p, partition)
-        self.modifier = KnowledgeBaseModifier(self.controller, d, deadband, g_p, center_limit)
-        self.auto_tuner = AutoTuner(self.controller, T_a, period_s, e_floor, c_floor, auto_tune)
+        self.modifier = KnowledgeBaseModifier(self.controller, d, deadband, g_p, center_limit,
+                                              history=self._state[HISTORY])
+        self.auto_tuner = AutoTuner(self.controller, T_a, period_s, e_floor, c_floor, auto_tune,
+                                    state=self._state[TUNER])
+        self._centres = partition.centre_array
+        params = np.zeros(16)
+        params[P_A], params[P_B] = self.reference_model.a, self.reference_model.b
+        params[P_INV_T], params[P_WRAP] = 1.0 / self.period_s, float(self.wrap_angle)
+        params[P_UNIFORM], params[P_INV_STEP] = float(partition._uniform), partition._inv_step
+        params[P_G_U] = self.controller.g_u
+        params[P_G_YE], params[P_G_YC], params[P_G_P] = self.inverse_model.g_ye, self.inverse_model.g_yc, g_p
+        params[P_THRESHOLD], params[P_LIMIT] = self.modifier.threshold, self.modifier._limit
+        params[P_WINDOW] = self.auto_tuner.window_steps
+        params[P_E_FLOOR], params[P_C_FLOOR] = self.auto_tuner.e_floor, self.auto_tuner.c_floor
+        params[P_D] = d
+        self._params = params
         self.learning = True
         self.reset()
 
@@ -310,27 +436,15 @@ class LearningChannel:
         self.reference_model.reset()
         self.modifier.reset()
         self.auto_tuner.reset()
-        self._e_prev: Optional[float] = None
-        self._y_e_prev: Optional[float] = None
+        self._state[PREVIOUS] = 0.0
         self.e = self.c = self.u = self.y_m = self.y_e = self.y_c = self.p = 0.0
 
     def update(self, r: float, y: float) -> float:
         """Return u(k) for reference r(k) and measured output y(k)."""
-        inv_t = 1.0 / self.period_s
-        self.y_m = y_m = self.reference_model.update(r)
-        e = r - y
-        y_e = y_m - y
-        if self.wrap_angle:
-            e, y_e = _wrap(e), _wrap(y_e)
-        c = 0.0 if self._e_prev is None else (e - self._e_prev) * inv_t
-        y_c = 0.0 if self._y_e_prev is None else (y_e - self._y_e_prev) * inv_t
-        self._e_prev, self._y_e_prev = e, y_e
-        self.auto_tuner.observe(e, c)
-        u, active_e, active_c = self.controller.output(e, c)
-        if self.learning:
-            self.p = self.modifier.modify(self.inverse_model.output(y_e, y_c))
-        else:
-            self.p = 0.0
-        self.modifier.remember(active_e, active_c)
-        self.e, self.c, self.u, self.y_e, self.y_c = e, c, u, y_e, y_c
+        failed, u, e, c, y_m, y_e, y_c, p = _channel_step(
+            self.controller.centers, self.inverse_model.centers, self._centres, self._params, self._state,
+            self.modifier._fired, self.learning, self.auto_tuner.enabled, float(r), float(y))
+        if failed:
+            raise FuzzyError(f"input: must be finite, got {u!r}")
+        self.e, self.c, self.u, self.y_m, self.y_e, self.y_c, self.p = e, c, u, y_m, y_e, y_c, p
         return u

@@ -19,14 +19,21 @@ Defuzzification (all exact, none sampled):
   sum_i b_i * area_i / sum_i area_i, one term per fired rule, so overlapping
   areas count twice.  Cheaper; what FMRLC uses.
 * ``"centre_average"``: sum_i b_i * mu_i / sum_i mu_i over fired rules.
+
+The per-step arithmetic (fuzzification, inference, the union COG) lives in
+``@kernel`` functions of floats and float arrays, so a controller step costs
+one compiled call per FLC; the classes validate and hold the arrays.
 """
 
 from __future__ import annotations
 
-import bisect
 import itertools
 import math
 from typing import Sequence, Tuple
+
+import numpy as np
+
+from quadmanip_control.jit import kernel
 
 
 class FuzzyError(ValueError):
@@ -43,6 +50,40 @@ def _finite(value, name: str) -> float:
     if not math.isfinite(value):
         raise FuzzyError(f"{name}: must be finite, got {value!r}")
     return value
+
+
+@kernel
+def fuzzify(centres, uniform, inv_step, x):
+    """Active sets of ``x`` in the partition ``centres``: (i, n, mu_i, mu_i+1).
+
+    n = 2: sets i and i+1 with memberships mu_i, mu_i+1 (they sum to one);
+    n = 1: set i alone, membership 1 (saturated, or exactly on a centre);
+    n = 0: x is not finite (the caller raises). ``uniform`` (equal spacing,
+    1/spacing = ``inv_step``) finds the cell by one division instead of a search.
+    """
+    n = centres.shape[0]
+    if not -math.inf < x < math.inf:  # also rejects NaN
+        return 0, 0, 0.0, 0.0
+    if x <= centres[0]:
+        return 0, 1, 1.0, 0.0
+    if x >= centres[n - 1]:
+        return n - 1, 1, 1.0, 0.0
+    if uniform:
+        position = (x - centres[0]) * inv_step
+        i = int(position)
+        if i > n - 2:  # rounding just below the last centre
+            i = n - 2
+        frac = position - i
+    else:
+        i = 0
+        while centres[i + 1] <= x:  # the last centre <= x (bisect_right - 1)
+            i += 1
+        frac = (x - centres[i]) / (centres[i + 1] - centres[i])
+    if frac <= 0.0:
+        return i, 1, 1.0, 0.0
+    if frac >= 1.0:
+        return i + 1, 1, 1.0, 0.0
+    return i, 2, 1.0 - frac, frac
 
 
 class TriangularPartition:
@@ -72,6 +113,7 @@ class TriangularPartition:
         self._uniform = all(abs((values[i + 1] - values[i]) - step) <= 1e-12 * max(1.0, abs(step))
                             for i in range(self.n - 1))
         self._inv_step = 1.0 / step
+        self.centre_array = np.array(values)  # what the kernels read
 
     @classmethod
     def uniform(cls, n: int, low: float = -1.0, high: float = 1.0) -> "TriangularPartition":
@@ -87,24 +129,8 @@ class TriangularPartition:
         """The sets with membership > 0 at ``x``: ``((i, mu_i), (i+1, 1-mu_i))`` or ``((i, 1.0),)``."""
         if not -math.inf < x < math.inf:  # also rejects NaN
             raise FuzzyError(f"input: must be finite, got {x!r}")
-        if x <= self._low:
-            return ((0, 1.0),)
-        if x >= self._high:
-            return ((self.n - 1, 1.0),)
-        if self._uniform:
-            position = (x - self._low) * self._inv_step
-            i = int(position)
-            if i > self.n - 2:  # rounding just below the last centre
-                i = self.n - 2
-            frac = position - i
-        else:
-            i = bisect.bisect_right(self.centers, x) - 1
-            frac = (x - self.centers[i]) / (self.centers[i + 1] - self.centers[i])
-        if frac <= 0.0:
-            return ((i, 1.0),)
-        if frac >= 1.0:
-            return ((i + 1, 1.0),)
-        return ((i, 1.0 - frac), (i + 1, frac))
+        i, n, mu_i, mu_next = fuzzify(self.centre_array, self._uniform, self._inv_step, float(x))
+        return ((i, mu_i),) if n == 1 else ((i, mu_i), (i + 1, mu_next))
 
     def membership(self, i: int, x: float) -> float:
         """Membership of ``x`` in set ``i`` (0 where the set is not active)."""
@@ -155,8 +181,9 @@ def cog_of_sum(centers, half_widths, levels) -> float:
     return num / den
 
 
-def _cog_union_equal_width(centers, h: float, levels) -> float:
-    """Exact COG of the max-union of clipped triangles that share one half-width ``h``.
+@kernel
+def _cog_union_equal_width(centers, levels, k, h):
+    """Exact COG of the max-union of the first ``k`` clipped triangles, all of half-width ``h``.
 
     Inclusion-exclusion: integral(max f_i) = sum over non-empty subsets S of
     (-1)^(|S|+1) integral(min_{i in S} f_i).  With equal slopes the minimum of
@@ -166,7 +193,6 @@ def _cog_union_equal_width(centers, h: float, levels) -> float:
     else h*p^2, and it is symmetric, so its moment is area * midpoint.
     """
     num = den = 0.0
-    k = len(centers)
     for mask in range(1, 1 << k):
         lo = math.inf
         hi = -math.inf
@@ -250,11 +276,56 @@ def cog_of_union(centers, half_widths, levels) -> float:
         return keys[0][0]
     widths = {h for _, h in keys}
     if len(widths) == 1 and len(keys) <= 8:
-        return _cog_union_equal_width([c for c, _ in keys], widths.pop(), [merged[k] for k in keys])
+        return float(_cog_union_equal_width(np.array([c for c, _ in keys]), np.array([merged[k] for k in keys]),
+                                            len(keys), widths.pop()))
     return _cog_union_sweep([c for c, _ in keys], [h for _, h in keys], [merged[k] for k in keys])
 
 
 DEFUZZIFICATIONS = ("cog", "centre_average", "sum_cog")
+
+
+@kernel
+def _infer(table, e_centres, e_uniform, e_inv_step, c_centres, c_uniform, c_inv_step, h, mode, e, c):
+    """MamdaniPD.infer on arrays; ``mode`` indexes DEFUZZIFICATIONS; NaN if e or c is not finite."""
+    i, n_e, mu_e0, mu_e1 = fuzzify(e_centres, e_uniform, e_inv_step, e)
+    j, n_c, mu_c0, mu_c1 = fuzzify(c_centres, c_uniform, c_inv_step, c)
+    if n_e == 0 or n_c == 0:
+        return math.nan
+    if mode == 0:  # cog: distinct output centres in firing order, each at its max level (max aggregation)
+        centres = np.empty(4)
+        levels = np.empty(4)
+        k = 0
+        for a in range(n_e):
+            mu_e = mu_e0 if a == 0 else mu_e1
+            for b in range(n_c):
+                mu_c = mu_c0 if b == 0 else mu_c1
+                level = mu_e if mu_e < mu_c else mu_c
+                centre = table[i + a, j + b]
+                found = False
+                for s in range(k):
+                    if centres[s] == centre:
+                        found = True
+                        if level > levels[s]:
+                            levels[s] = level
+                        break
+                if not found and level > 0.0:
+                    centres[k] = centre
+                    levels[k] = level
+                    k += 1
+        if k == 1:
+            return centres[0]
+        return _cog_union_equal_width(centres, levels, k, h)
+    num = den = 0.0
+    for a in range(n_e):
+        mu_e = mu_e0 if a == 0 else mu_e1
+        for b in range(n_c):
+            mu_c = mu_c0 if b == 0 else mu_c1
+            level = mu_e if mu_e < mu_c else mu_c
+            # sum_cog weights by the clipped area w*(mu - mu^2/2); the common factor w cancels.
+            weight = level if mode == 1 else level - 0.5 * level * level
+            num += table[i + a, j + b] * weight
+            den += weight
+    return num / den
 
 
 class MamdaniPD:
@@ -292,6 +363,8 @@ class MamdaniPD:
         self.rule_output_centers = tuple(tuple(row) for row in rows)
         self.output_half_width = h
         self.defuzzification = defuzzification
+        self._table = np.array(self.rule_output_centers)  # what the kernel reads
+        self._mode = DEFUZZIFICATIONS.index(defuzzification)
 
     def fired_rules(self, e_normalised: float, c_normalised: float):
         """The fired rules as ``((i, j), level)``, level = min(mu_Ei(e), mu_Cj(c)) > 0."""
@@ -301,33 +374,14 @@ class MamdaniPD:
 
     def infer(self, e_normalised: float, c_normalised: float) -> float:
         """Crisp normalised output u for normalised inputs (e, c)."""
-        table = self.rule_output_centers
-        e_sets = self.e_partition.active(e_normalised)
-        c_sets = self.c_partition.active(c_normalised)
-        mode = self.defuzzification
-        if mode == "cog":
-            merged = {}  # output centre -> max firing level (max aggregation)
-            for i, mu_e in e_sets:
-                row = table[i]
-                for j, mu_c in c_sets:
-                    level = mu_e if mu_e < mu_c else mu_c
-                    b = row[j]
-                    if level > merged.get(b, 0.0):
-                        merged[b] = level
-            if len(merged) == 1:
-                for b in merged:
-                    return b
-            return _cog_union_equal_width(list(merged), self.output_half_width, list(merged.values()))
-        num = den = 0.0
-        for i, mu_e in e_sets:
-            row = table[i]
-            for j, mu_c in c_sets:
-                level = mu_e if mu_e < mu_c else mu_c
-                # sum_cog weights by the clipped area w*(mu - mu^2/2); the common factor w cancels.
-                weight = level if mode == "centre_average" else level - 0.5 * level * level
-                num += row[j] * weight
-                den += weight
-        return num / den
+        e, c = self.e_partition, self.c_partition
+        u = _infer(self._table, e.centre_array, e._uniform, e._inv_step, c.centre_array, c._uniform, c._inv_step,
+                   self.output_half_width, self._mode, float(e_normalised), float(c_normalised))
+        if u != u:
+            for x in (e_normalised, c_normalised):
+                if not -math.inf < x < math.inf:
+                    raise FuzzyError(f"input: must be finite, got {x!r}")
+        return u
 
 
 def pd_rule_table(n_e: int = 3, n_c: int = 3):

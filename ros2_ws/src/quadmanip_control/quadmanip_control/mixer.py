@@ -105,7 +105,8 @@ class Mixer:
         """(T, Ta1, Ta2, Ta3) of rotor speeds Omega_1..4, eqs. (10)-(13)."""
         if len(rotor_speeds) != 4:
             raise MixerError(f"rotor_speeds: expected 4 values, got {len(rotor_speeds)}")
-        u1, u2, u3, u4 = (float(w) ** 2 for w in rotor_speeds)
+        w1, w2, w3, w4 = rotor_speeds
+        u1, u2, u3, u4 = float(w1) ** 2, float(w2) ** 2, float(w3) ** 2, float(w4) ** 2
         b, d = self.b, self.d
         return (b * (u1 + u2 + u3 + u4), d * b * (u4 - u2), d * b * (u3 - u1),
                 self.k_d * (-u1 + u2 - u3 + u4))
@@ -119,30 +120,46 @@ class Mixer:
         return (t, t, t, t), (-p, -a, p, a), (-y, y, -y, y)
 
     def speeds_from_wrench(self, thrust: float, ta1: float, ta2: float, ta3: float) -> MixerResult:
-        for name, value in (("thrust", thrust), ("ta1", ta1), ("ta2", ta2), ("ta3", ta3)):
-            if not math.isfinite(value):
-                raise MixerError(f"{name}: must be finite, got {value!r}")
+        if not (-math.inf < thrust < math.inf and -math.inf < ta1 < math.inf
+                and -math.inf < ta2 < math.inf and -math.inf < ta3 < math.inf):
+            for name, value in (("thrust", thrust), ("ta1", ta1), ("ta2", ta2), ("ta3", ta3)):
+                if not math.isfinite(value):
+                    raise MixerError(f"{name}: must be finite, got {value!r}")
+        lo, hi = self._lo, self._hi
+        # Plain floats on the feasible path (the common case): G^-1 as in _parts, rotor by rotor.
+        t = thrust / (4.0 * self.b)
+        a = ta1 / (2.0 * self.d * self.b)
+        p = ta2 / (2.0 * self.d * self.b)
+        y = ta3 / (4.0 * self.k_d)
+        u1, u2, u3, u4 = t - p - y, t - a + y, t + p - y, t + a + y
+        if lo <= u1 <= hi and lo <= u2 <= hi and lo <= u3 <= hi and lo <= u4 <= hi:
+            # "else lo" as max(lo, u) does: a -0.0 on a bound of 0 comes back +0.0
+            speeds = (math.sqrt(u1 if u1 > lo else lo), math.sqrt(u2 if u2 > lo else lo),
+                      math.sqrt(u3 if u3 > lo else lo), math.sqrt(u4 if u4 > lo else lo))
+            return MixerResult(speeds, False, "", self.wrench_from_speeds(speeds))
+        return self._saturated(thrust, ta1, ta2, ta3)
+
+    def _saturated(self, thrust: float, ta1: float, ta2: float, ta3: float) -> MixerResult:
+        """The declared strategy for an infeasible request (module docstring)."""
         lo, hi = self._lo, self._hi
         t, rp, yaw = self._parts(thrust, ta1, ta2, ta3)
-        full = [t[j] + rp[j] + yaw[j] for j in range(4)]
         action, yaw_scale, rp_scale = "", 1.0, 1.0
-        if min(full) < lo or max(full) > hi:
-            base = [t[j] + rp[j] for j in range(4)]
-            if min(base) >= lo and max(base) <= hi:
-                action = "yaw_scaled"
-                yaw_scale = _max_scale(base, yaw, lo, hi)
-            else:
-                yaw_scale = 0.0
-                action = "roll_pitch_scaled"
-                if not lo <= t[0] <= hi:
-                    action = "thrust_clipped"
-                    t_low, t_high = lo - min(rp), hi - max(rp)  # thrusts that admit the full Ta1, Ta2
-                    if t_low <= t_high:
-                        t = (min(t_high, max(t_low, t[0])),) * 4
-                    else:
-                        t = (0.5 * (lo + hi),) * 4
-                rp_scale = _max_scale(t, rp, lo, hi)
-            full = [t[j] + rp_scale * rp[j] + yaw_scale * yaw[j] for j in range(4)]
+        base = [t[j] + rp[j] for j in range(4)]
+        if min(base) >= lo and max(base) <= hi:
+            action = "yaw_scaled"
+            yaw_scale = _max_scale(base, yaw, lo, hi)
+        else:
+            yaw_scale = 0.0
+            action = "roll_pitch_scaled"
+            if not lo <= t[0] <= hi:
+                action = "thrust_clipped"
+                t_low, t_high = lo - min(rp), hi - max(rp)  # thrusts that admit the full Ta1, Ta2
+                if t_low <= t_high:
+                    t = (min(t_high, max(t_low, t[0])),) * 4
+                else:
+                    t = (0.5 * (lo + hi),) * 4
+            rp_scale = _max_scale(t, rp, lo, hi)
+        full = [t[j] + rp_scale * rp[j] + yaw_scale * yaw[j] for j in range(4)]
         # The scale factors put the active rotor exactly on a bound; clip the rounding.
         speeds = tuple(math.sqrt(min(hi, max(lo, u))) for u in full)
         return MixerResult(speeds, bool(action), action, self.wrench_from_speeds(speeds), yaw_scale, rp_scale)
