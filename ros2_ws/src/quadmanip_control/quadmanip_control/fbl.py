@@ -44,6 +44,12 @@ One step of :meth:`FBLController.update`:
    the coupled nominal model).
 7. The shared mixer turns ``T, Ta1, Ta2, Ta3`` into rotor speeds.
 
+Steps 1-6 are one numba kernel, :func:`_fbl_step` (``quadmanip_control.jit``;
+it runs as plain Python with QUADMANIP_JIT=0), on float tuples, called once
+per step; :meth:`FBLController.update` checks and converts the inputs, keeps
+the state (integrals, last rotor speeds), calls the mixer and builds the
+status.
+
 Every PID loop integrates ``e`` with forward Euler at the controller period;
 the integral's contribution is clamped to an authority given in the loop's
 output unit (N or N m, converted by the loop's nominal inertia: body plus
@@ -54,6 +60,7 @@ usual anti-windup clamp. Joint torques are clipped to the nominal limits.
 from __future__ import annotations
 
 import dataclasses
+import itertools
 import math
 from typing import Any, Mapping, Optional, Union
 
@@ -64,7 +71,8 @@ from quadmanip_control.interfaces import (
     ChannelStatus, ControlOutput, Controller, ControllerStatusData, Measurement, Reference,
 )
 from quadmanip_control.mixer import Mixer
-from quadmanip_control.nominal_arm import BaseMotion, NominalArm, body_to_world_rows
+from quadmanip_control.jit import kernel
+from quadmanip_control.nominal_arm import NominalArm, joint_inertias_at, newton_euler, rotation_rows
 from quadmanip_control.vehicle_model import NominalVehicle, load_nominal_vehicle
 
 
@@ -183,6 +191,21 @@ def attitude_from_acceleration(A, A_dot, A_ddot, psi, psi_dot, psi_ddot):
     ``sin(phi) = (A_x sin psi - A_y cos psi) / |A|``,
     ``tan(theta) = (A_x cos psi + A_y sin psi) / A_z``.
     """
+    ax, ay, az = map(float, A)
+    dax, day, daz = map(float, A_dot)
+    ddax, dday, ddaz = map(float, A_ddot)
+    return _attitude_from_acceleration((ax, ay, az), (dax, day, daz), (ddax, dday, ddaz),
+                                       float(psi), float(psi_dot), float(psi_ddot))
+
+
+@kernel
+def _attitude_from_acceleration(A, A_dot, A_ddot, psi, psi_dot, psi_ddot):
+    """:func:`attitude_from_acceleration` on float 3-tuples and floats.
+
+    Squares are written as products: numba compiles ``x ** 2`` to ``x * x``,
+    CPython calls ``pow`` (off by an ulp now and then), and the compiled and
+    interpreted kernels must compute the same. Other powers are ``pow`` in both.
+    """
     ax, ay, az = A
     dax, day, daz = A_dot
     ddax, dday, ddaz = A_ddot
@@ -191,49 +214,130 @@ def attitude_from_acceleration(A, A_dot, A_ddot, psi, psi_dot, psi_ddot):
     c = ax * cp + ay * sp
     ds = dax * sp - day * cp + psi_dot * c
     dc = dax * cp + day * sp - psi_dot * s
-    dds = ddax * sp - dday * cp + 2.0 * psi_dot * (dax * cp + day * sp) + psi_ddot * c - psi_dot ** 2 * s
-    ddc = ddax * cp + dday * sp - 2.0 * psi_dot * (dax * sp - day * cp) - psi_ddot * s - psi_dot ** 2 * c
+    psi_dot2 = psi_dot * psi_dot
+    dds = ddax * sp - dday * cp + 2.0 * psi_dot * (dax * cp + day * sp) + psi_ddot * c - psi_dot2 * s
+    ddc = ddax * cp + dday * sp - 2.0 * psi_dot * (dax * sp - day * cp) - psi_ddot * s - psi_dot2 * c
     n = math.sqrt(ax * ax + ay * ay + az * az)
     dn = (ax * dax + ay * day + az * daz) / n
     ddn = (dax * dax + day * day + daz * daz + ax * ddax + ay * dday + az * ddaz) / n - dn * dn / n
     # phi = asin(w), w = s / n
+    n2 = n * n
     w = s / n
-    dw = ds / n - s * dn / n ** 2
-    ddw = dds / n - 2.0 * ds * dn / n ** 2 - s * ddn / n ** 2 + 2.0 * s * dn * dn / n ** 3
+    dw = ds / n - s * dn / n2
+    ddw = dds / n - 2.0 * ds * dn / n2 - s * ddn / n2 + 2.0 * s * dn * dn / n ** 3.0
     k = 1.0 - w * w
     phi = math.asin(w)
     dphi = dw / math.sqrt(k)
     ddphi = ddw / math.sqrt(k) + w * dw * dw / k ** 1.5
     # theta = atan(r), r = c / A_z
+    az2 = az * az
     r = c / az
-    dr = dc / az - c * daz / az ** 2
-    ddr = ddc / az - 2.0 * dc * daz / az ** 2 - c * ddaz / az ** 2 + 2.0 * c * daz * daz / az ** 3
+    dr = dc / az - c * daz / az2
+    ddr = ddc / az - 2.0 * dc * daz / az2 - c * ddaz / az2 + 2.0 * c * daz * daz / az ** 3.0
     q = 1.0 + r * r
     theta = math.atan(r)
     dtheta = dr / q
-    ddtheta = ddr / q - 2.0 * r * dr * dr / q ** 2
+    ddtheta = ddr / q - 2.0 * r * dr * dr / (q * q)
     return (phi, dphi, ddphi), (theta, dtheta, ddtheta)
 
 
-class _PID:
-    """e -> kp e + kd e_dot + ki * integral(e), the integral's share clamped to +-limit."""
+@kernel
+def _pid(gains, integral, e, e_dot, dt):
+    """One PID loop: (kp e + kd e_dot + ki integral, the new integral).
 
-    __slots__ = ("kp", "ki", "kd", "limit", "integral")
-
-    def __init__(self, gains: PIDGains, inertia: float):
-        self.kp, self.ki, self.kd = gains.kp, gains.ki, gains.kd
-        self.limit = gains.integral_limit / inertia  # output unit -> acceleration unit
-        self.integral = 0.0
-
-    def __call__(self, e: float, e_dot: float, dt: float) -> float:
-        if self.ki > 0.0:
-            bound = self.limit / self.ki
-            self.integral = min(bound, max(-bound, self.integral + e * dt))
-        return self.kp * e + self.kd * e_dot + self.ki * self.integral
+    ``gains = (kp, ki, kd, bound)``; the integral of e (forward Euler) is
+    clamped to +-bound, so that its share ki * integral stays within the
+    loop's authority.
+    """
+    kp, ki, kd, bound = gains
+    if ki > 0.0:
+        integral = min(bound, max(-bound, integral + e * dt))
+    return kp * e + kd * e_dot + ki * integral, integral
 
 
-def _wrap(angle: float) -> float:
+@kernel
+def _wrap(angle):
     return (angle + math.pi) % (2.0 * math.pi) - math.pi
+
+
+@kernel
+def _fbl_step(inputs, integrals, last_speeds, law):
+    """Steps 1-6 of the law (module docstring) on float tuples: one kernel call per control step.
+
+    ``inputs``: the 49 floats of :func:`_inputs`; ``integrals``: the six
+    PID integrals (Z, phi, theta, psi, theta1, theta2); ``last_speeds``: the
+    rotor speeds sent last; ``law``: the constants
+    :meth:`FBLController.reset` packs. Returns the errors and the outputs of
+    the channels in :data:`_CHANNELS` order, the attitude reference
+    ``((phi_d, dot, ddot), (theta_d, dot, ddot))`` and the new integrals.
+    Eq. (6)'s thrust and (7)-(9)'s moments are outputs 2-5. Pure: the caller
+    keeps the state.
+    """
+    (dt, m, gravity, (Ix, Iy, Iz, Ir), (kp_x, kd_x), (kp_y, kd_y), pid_z, pid_phi, pid_theta, pid_psi,
+     pid_1, pid_2, max_tilt, min_vertical_accel, (limit1, limit2), arm) = law
+    pos, vel, euler, euler_rates, body_rates = inputs[0:3], inputs[3:6], inputs[6:9], inputs[9:12], inputs[12:15]
+    q, qd = inputs[15:17], inputs[17:19]  # joint position, velocity
+    r_p, r_v, r_a, r_j, r_s = inputs[19:25], inputs[25:31], inputs[31:37], inputs[37:43], inputs[43:49]
+    phi, theta, psi = euler
+    dphi, dtheta, dpsi = euler_rates
+    i_z, i_phi, i_theta, i_psi, i_1, i_2 = integrals
+
+    # 1. Joints, eqs. (2)-(3): v_i = theta_i_ddot_ref + PID.
+    e1, e2 = r_p[THETA1] - q[0], r_p[THETA2] - q[1]
+    u1, i_1 = _pid(pid_1, i_1, e1, r_v[THETA1] - qd[0], dt)
+    u2, i_2 = _pid(pid_2, i_2, e2, r_v[THETA2] - qd[1], dt)
+    v = (r_a[THETA1] + u1, r_a[THETA2] + u2)
+
+    # 2. Position: desired accelerations (feedforward + PD on X, Y; + PID on Z).
+    ex, ey, ez = r_p[X] - pos[0], r_p[Y] - pos[1], r_p[Z] - pos[2]
+    ax = r_a[X] + kp_x * ex + kd_x * (r_v[X] - vel[0])
+    ay = r_a[Y] + kp_y * ey + kd_y * (r_v[Y] - vel[1])
+    uz, i_z = _pid(pid_z, i_z, ez, r_v[Z] - vel[2], dt)
+    az = r_a[Z] + uz
+    a_d = (ax, ay, az)
+
+    # 3. Nominal arm at the commanded translation and joint motion, no angular acceleration: F_mq.
+    R = rotation_rows(phi, theta, psi)
+    F = newton_euler(R, body_rates, (0.0, 0.0, 0.0), a_d, q, qd, v, gravity, arm)[1]
+
+    # 4. Nonholonomic constraints (15)-(16) for phi_d, theta_d and their derivatives.
+    A = (ax - F[0] / m, ay - F[1] / m, max(min_vertical_accel, az + gravity - F[2] / m))
+    (phi_d, dphi_d, ddphi_d), (theta_d, dtheta_d, ddtheta_d) = _attitude_from_acceleration(
+        A, (r_j[X], r_j[Y], r_j[Z]), (r_s[X], r_s[Y], r_s[Z]), r_p[PSI], r_v[PSI], r_a[PSI])
+    if abs(phi_d) > max_tilt:
+        phi_d, dphi_d, ddphi_d = math.copysign(max_tilt, phi_d), 0.0, 0.0
+    if abs(theta_d) > max_tilt:
+        theta_d, dtheta_d, ddtheta_d = math.copysign(max_tilt, theta_d), 0.0, 0.0
+
+    # 5. Thrust, eq. (6).
+    thrust = m * A[2] / (math.cos(phi) * math.cos(theta))
+
+    # 6. Attitude, eqs. (7)-(9) inverted, with the arm's M_mq and tau at this step's angular
+    # acceleration; T_mi = M_i v_i - N_i with N_i = M_i v_i - tau_i, eqs. (2)-(3).
+    e_phi, e_theta, e_psi = phi_d - phi, theta_d - theta, _wrap(r_p[PSI] - psi)
+    u_phi, i_phi = _pid(pid_phi, i_phi, e_phi, dphi_d - dphi, dt)
+    u_theta, i_theta = _pid(pid_theta, i_theta, e_theta, dtheta_d - dtheta, dt)
+    u_psi, i_psi = _pid(pid_psi, i_psi, e_psi, r_v[PSI] - dpsi, dt)
+    v_phi, v_theta, v_psi = ddphi_d + u_phi, ddtheta_d + u_theta, r_a[PSI] + u_psi
+    tau, _, Mmq = newton_euler(R, body_rates, (v_phi, v_theta, v_psi), a_d, q, qd, v, gravity, arm)
+    M1, M2 = joint_inertias_at(q[1], arm)
+    N1, N2 = M1 * v[0] - tau[0], M2 * v[1] - tau[1]
+    tm1 = min(limit1, max(-limit1, M1 * v[0] - N1))
+    tm2 = min(limit2, max(-limit2, M2 * v[1] - N2))
+    w = last_speeds
+    omega_bar = w[0] - w[1] + w[2] - w[3]  # eq. (14)
+    ta1 = Ix * v_phi - (Iy - Iz) * dtheta * dpsi + Ir * dtheta * omega_bar - Mmq[0]
+    ta2 = Iy * v_theta - (Iz - Ix) * dphi * dpsi - Ir * dphi * omega_bar - Mmq[1]
+    ta3 = Iz * v_psi - (Ix - Iy) * dphi * dtheta - Mmq[2]
+
+    return ((ex, ey, ez, e_phi, e_theta, e_psi, e1, e2), (ax, ay, thrust, ta1, ta2, ta3, tm1, tm2),
+            ((phi_d, dphi_d, ddphi_d), (theta_d, dtheta_d, ddtheta_d)),
+            (i_z, i_phi, i_theta, i_psi, i_1, i_2))
+
+
+# Status channels, in _fbl_step's order; outputs: desired X, Y accelerations (m/s^2), thrust (N),
+# Ta1..Ta3 (N m), T_m1, T_m2 (N m).
+_CHANNELS = ("X", "Y", "Z", "phi", "theta", "psi", "theta1", "theta2")
 
 
 def _finite_vector(name: str, value, size: int) -> tuple:
@@ -246,6 +350,36 @@ def _finite_vector(name: str, value, size: int) -> tuple:
     if not all(math.isfinite(v) for v in out):
         raise FBLInputError(f"{name}: must be finite, got {out}")
     return out
+
+
+_MEASUREMENT_FIELDS = (("position", 3), ("velocity", 3), ("euler", 3), ("euler_rates", 3),
+                       ("body_rates", 3), ("joint_position", 2), ("joint_velocity", 2))
+_REFERENCE_FIELDS = tuple((name, 6) for name in ("position", "velocity", "acceleration", "jerk", "snap"))
+_SIZES = tuple(size for _, size in _MEASUREMENT_FIELDS + _REFERENCE_FIELDS)
+
+
+def _inputs(measurement: Measurement, reference: Reference) -> tuple:
+    """The measurement's and reference's vectors as one tuple of 49 floats, fields in the order above.
+
+    One length test, one conversion and one finiteness test of them all (a
+    sum is finite only if every term is); only when that fails does
+    :func:`_finite_vector` go field by field to name the first bad one.
+    """
+    m, r = measurement, reference
+    fields = (m.position, m.velocity, m.euler, m.euler_rates, m.body_rates, m.joint_position, m.joint_velocity,
+              r.position, r.velocity, r.acceleration, r.jerk, r.snap)
+    try:
+        if tuple(map(len, fields)) == _SIZES:
+            values = tuple(map(float, itertools.chain.from_iterable(fields)))
+            if math.isfinite(sum(values)):
+                return values
+    except (TypeError, ValueError, OverflowError):
+        pass
+    # Something is wrong (or the sum overflowed): check field by field, raising for the first bad one.
+    return tuple(itertools.chain.from_iterable(
+        _finite_vector(f"{kind}.{name}", getattr(source, name), size)
+        for kind, source, fields in (("measurement", m, _MEASUREMENT_FIELDS), ("reference", r, _REFERENCE_FIELDS))
+        for name, size in fields))
 
 
 class FBLController(Controller):
@@ -274,95 +408,35 @@ class FBLController(Controller):
     def reset(self) -> None:
         g = self.gains
         M1, M2 = self.arm.joint_inertias((0.0, 0.0))
-        # Integral bounds converted with the nominal inertia of each loop (home arm for the joints).
-        self._z = _PID(g.Z, self.vehicle.total_mass)  # the thrust accelerates body and arm together
-        self._phi = _PID(g.phi, self.Ix)
-        self._theta = _PID(g.theta, self.Iy)
-        self._psi = _PID(g.psi, self.Iz)
-        self._theta1 = _PID(g.theta1, M1)
-        self._theta2 = _PID(g.theta2, M2)
+
+        def pid(loop: PIDGains, inertia: float) -> tuple:
+            # The integral's share is bounded in the output's unit; convert with the loop's nominal inertia.
+            limit = loop.integral_limit / inertia  # acceleration unit
+            return (float(loop.kp), float(loop.ki), float(loop.kd), limit / loop.ki if loop.ki > 0.0 else math.inf)
+
+        # What _fbl_step takes as ``law`` (floats and tuples; its first line names the entries). The gains
+        # and the period are read here, at construction and reset, as the PID loops always were.
+        self._law = (
+            self.period_s, float(self.m), float(self.g), tuple(map(float, (self.Ix, self.Iy, self.Iz, self.Ir))),
+            (float(g.X.kp), float(g.X.kd)), (float(g.Y.kp), float(g.Y.kd)),
+            pid(g.Z, self.vehicle.total_mass),  # the thrust accelerates body and arm together
+            pid(g.phi, self.Ix), pid(g.theta, self.Iy), pid(g.psi, self.Iz),
+            pid(g.theta1, M1), pid(g.theta2, M2),  # the arm at home
+            float(g.max_tilt), float(g.min_vertical_accel), tuple(map(float, self.vehicle.joint_torque_limit)),
+            self.arm.parameters)
+        self._integrals = (0.0,) * 6  # Z, phi, theta, psi, theta1, theta2
         hover = math.sqrt(self.vehicle.hover_thrust / (4.0 * self.vehicle.thrust_coefficient))
         self._last_speeds = (hover,) * 4  # rad/s, for Omega_bar of eq. (14)
         self.attitude_reference = ((0.0, 0.0, 0.0), (0.0, 0.0, 0.0))  # (phi_d, dot, ddot), (theta_d, ...)
 
     def update(self, measurement: Measurement, reference: Reference) -> ControlOutput:
-        dt = self.period_s
-        pos = _finite_vector("measurement.position", measurement.position, 3)
-        vel = _finite_vector("measurement.velocity", measurement.velocity, 3)
-        phi, theta, psi = _finite_vector("measurement.euler", measurement.euler, 3)
-        dphi, dtheta, dpsi = _finite_vector("measurement.euler_rates", measurement.euler_rates, 3)
-        body_rates = _finite_vector("measurement.body_rates", measurement.body_rates, 3)
-        q = _finite_vector("measurement.joint_position", measurement.joint_position, 2)
-        qd = _finite_vector("measurement.joint_velocity", measurement.joint_velocity, 2)
-        r_p = _finite_vector("reference.position", reference.position, 6)
-        r_v = _finite_vector("reference.velocity", reference.velocity, 6)
-        r_a = _finite_vector("reference.acceleration", reference.acceleration, 6)
-        r_j = _finite_vector("reference.jerk", reference.jerk, 6)
-        r_s = _finite_vector("reference.snap", reference.snap, 6)
-        g = self.gains
-
-        # 1. Joints, eqs. (2)-(3): v_i = theta_i_ddot_ref + PID.
-        e1, e2 = r_p[THETA1] - q[0], r_p[THETA2] - q[1]
-        v1 = r_a[THETA1] + self._theta1(e1, r_v[THETA1] - qd[0], dt)
-        v2 = r_a[THETA2] + self._theta2(e2, r_v[THETA2] - qd[1], dt)
-
-        # 2. Position: desired accelerations (feedforward + PD on X, Y; + PID on Z).
-        ex, ey, ez = r_p[X] - pos[0], r_p[Y] - pos[1], r_p[Z] - pos[2]
-        ax = r_a[X] + g.X.kp * ex + g.X.kd * (r_v[X] - vel[0])
-        ay = r_a[Y] + g.Y.kp * ey + g.Y.kd * (r_v[Y] - vel[1])
-        az = r_a[Z] + self._z(ez, r_v[Z] - vel[2], dt)
-
-        # 3. Nominal arm at the commanded translation and joint motion, no angular acceleration: F_mq.
-        R = body_to_world_rows((phi, theta, psi))
-        F = self.arm.terms(BaseMotion(R, body_rates, (0.0, 0.0, 0.0), (ax, ay, az)),
-                           q, qd, (v1, v2)).interaction_force
-
-        # 4. Nonholonomic constraints (15)-(16) for phi_d, theta_d and their derivatives.
-        A = (ax - F[0] / self.m, ay - F[1] / self.m,
-             max(g.min_vertical_accel, az + self.g - F[2] / self.m))
-        (phi_d, dphi_d, ddphi_d), (theta_d, dtheta_d, ddtheta_d) = attitude_from_acceleration(
-            A, (r_j[X], r_j[Y], r_j[Z]), (r_s[X], r_s[Y], r_s[Z]), r_p[PSI], r_v[PSI], r_a[PSI])
-        if abs(phi_d) > g.max_tilt:
-            phi_d, dphi_d, ddphi_d = math.copysign(g.max_tilt, phi_d), 0.0, 0.0
-        if abs(theta_d) > g.max_tilt:
-            theta_d, dtheta_d, ddtheta_d = math.copysign(g.max_tilt, theta_d), 0.0, 0.0
-        self.attitude_reference = ((phi_d, dphi_d, ddphi_d), (theta_d, dtheta_d, ddtheta_d))
-
-        # 5. Thrust, eq. (6).
-        thrust = self.m * A[2] / (math.cos(phi) * math.cos(theta))
-
-        # 6. Attitude, eqs. (7)-(9) inverted.
-        e_phi, e_theta, e_psi = phi_d - phi, theta_d - theta, _wrap(r_p[PSI] - psi)
-        v_phi = ddphi_d + self._phi(e_phi, dphi_d - dphi, dt)
-        v_theta = ddtheta_d + self._theta(e_theta, dtheta_d - dtheta, dt)
-        v_psi = r_a[PSI] + self._psi(e_psi, r_v[PSI] - dpsi, dt)
-        arm = self.arm.terms(BaseMotion(R, body_rates, (v_phi, v_theta, v_psi), (ax, ay, az)),
-                             q, qd, (v1, v2))
-        torque_limit = self.vehicle.joint_torque_limit
-        tm1 = min(torque_limit[0], max(-torque_limit[0], arm.M1 * v1 - arm.N1))
-        tm2 = min(torque_limit[1], max(-torque_limit[1], arm.M2 * v2 - arm.N2))
-        w = self._last_speeds
-        omega_bar = w[0] - w[1] + w[2] - w[3]  # eq. (14)
-        Mmq = arm.interaction_moment
-        Ix, Iy, Iz, Ir = self.Ix, self.Iy, self.Iz, self.Ir
-        ta1 = Ix * v_phi - (Iy - Iz) * dtheta * dpsi + Ir * dtheta * omega_bar - Mmq[0]
-        ta2 = Iy * v_theta - (Iz - Ix) * dphi * dpsi - Ir * dphi * omega_bar - Mmq[1]
-        ta3 = Iz * v_psi - (Ix - Iy) * dphi * dtheta - Mmq[2]
-
-        # 7. Mixer, eqs. (10)-(13).
-        mix = self.mixer.speeds_from_wrench(thrust, ta1, ta2, ta3)
+        # Steps 1-6 (module docstring) in one kernel call, then step 7, the shared mixer.
+        errors, outputs, self.attitude_reference, self._integrals = _fbl_step(
+            _inputs(measurement, reference), self._integrals, self._last_speeds, self._law)
+        _, _, thrust, ta1, ta2, ta3, tm1, tm2 = outputs
+        mix = self.mixer.speeds_from_wrench(thrust, ta1, ta2, ta3)  # eqs. (10)-(13)
         self._last_speeds = mix.rotor_speeds
-
-        channels = {
-            "X": ChannelStatus(error=ex, output=ax),  # output: desired X acceleration, m/s^2
-            "Y": ChannelStatus(error=ey, output=ay),
-            "Z": ChannelStatus(error=ez, output=thrust),  # N
-            "phi": ChannelStatus(error=e_phi, output=ta1),  # N m
-            "theta": ChannelStatus(error=e_theta, output=ta2),
-            "psi": ChannelStatus(error=e_psi, output=ta3),
-            "theta1": ChannelStatus(error=e1, output=tm1),
-            "theta2": ChannelStatus(error=e2, output=tm2),
-        }
+        channels = {name: ChannelStatus(error=e, output=u) for name, e, u in zip(_CHANNELS, errors, outputs)}
         status = ControllerStatusData(
             channels=channels, mixer_saturated=mix.saturated, mixer_action=mix.action,
             requested_wrench=(thrust, ta1, ta2, ta3), achieved_wrench=tuple(mix.achieved))

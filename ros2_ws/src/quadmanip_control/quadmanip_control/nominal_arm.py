@@ -19,6 +19,11 @@ body x; link 1 along -z1 (R1 = R Rx(theta1)); joint 2 at (0, 0, -L1) in frame
 1 with axis y1; link 2 along -z2 (R2 = R1 Ry(theta2)). The base link L0 is
 taken as massless (its mass, if any, belongs to the quadrotor body).
 
+The recursion (:func:`newton_euler`), :func:`rotation_rows` and
+:func:`joint_inertias_at` are numba kernels on floats and tuples (the FBL
+law calls them from its own kernel every step); :class:`NominalArm` wraps
+them for sequences and numpy arrays.
+
 This is the controller's belief, deliberately independent of the simulator
 (it may not import quadmanip_sim): the plant's arm carries the payload, this
 one never does.
@@ -32,8 +37,8 @@ from typing import Sequence
 
 import numpy as np
 
+from quadmanip_control.jit import kernel
 from quadmanip_control.vehicle_model import NominalVehicle
-
 
 
 def rot_x(angle: float) -> np.ndarray:
@@ -60,6 +65,12 @@ def body_to_world(euler: Sequence[float]) -> np.ndarray:
 def body_to_world_rows(euler: Sequence[float]) -> tuple:
     """The same R as :func:`body_to_world`, as three row tuples of floats (no numpy: per-step use)."""
     phi, theta, psi = euler
+    return rotation_rows(float(phi), float(theta), float(psi))
+
+
+@kernel
+def rotation_rows(phi, theta, psi):
+    """R = Rz(psi) Ry(theta) Rx(phi) as three row tuples: :func:`body_to_world_rows` of floats, a kernel."""
     cf, sf = math.cos(phi), math.sin(phi)
     ct, st = math.cos(theta), math.sin(theta)
     cp, sp = math.cos(psi), math.sin(psi)
@@ -102,50 +113,16 @@ class NominalArm:
         # Principal inertias of the rods about their centres, in their own frames.
         self._I1d = tuple(vehicle.link_inertia(0))  # kg m^2, (Ixx, Iyy, Izz) in frame 1
         self._I2d = tuple(vehicle.link_inertia(1))  # kg m^2, in frame 2
+        # The arm as newton_euler takes it: (L0, L1, L2, m1, m2, I1d, I2d), floats.
+        self.parameters = (float(self.L0), float(self.L1), float(self.L2), float(self.m1), float(self.m2),
+                           _vec(self._I1d, 3), _vec(self._I2d, 3))
 
     def _newton_euler(self, base: BaseMotion, theta, theta_dot, theta_ddot, gravity: float):
-        """Joint torques and the wrench on the base for the given motion (world-frame recursion).
-
-        Plain-float 3-vectors: numpy's per-call overhead on 3-element arrays
-        would dominate (this runs every control step).
-        """
-        R = _mat(base.rotation)
-        w0 = _mv(R, base.angular_velocity)
-        a0 = _mv(R, base.angular_acceleration)
-        acc0 = tuple(float(v) for v in base.linear_acceleration)
-        R1 = _mm(R, _rx(theta[0]))
-        R2 = _mm(R1, _ry(theta[1]))
-        e1 = (R1[0][0], R1[1][0], R1[2][0])  # joint-1 axis x1, world
-        e2 = (R1[0][1], R1[1][1], R1[2][1])  # joint-2 axis y1, world
-
-        # Outward: velocities and accelerations.
-        r_j1 = _scale(-self.L0, (R[0][2], R[1][2], R[2][2]))  # body centre -> joint 1
-        acc_j1 = _add(acc0, _cross(a0, r_j1), _cross(w0, _cross(w0, r_j1)))
-        w1 = _add(w0, _scale(theta_dot[0], e1))
-        a1 = _add(a0, _scale(theta_ddot[0], e1), _cross(w0, _scale(theta_dot[0], e1)))
-        rho1 = _scale(-0.5 * self.L1, (R1[0][2], R1[1][2], R1[2][2]))  # joint 1 -> link-1 centre
-        r12 = _scale(2.0, rho1)  # joint 1 -> joint 2
-        acc_c1 = _add(acc_j1, _cross(a1, rho1), _cross(w1, _cross(w1, rho1)))
-        acc_j2 = _add(acc_j1, _cross(a1, r12), _cross(w1, _cross(w1, r12)))
-        w2 = _add(w1, _scale(theta_dot[1], e2))
-        a2 = _add(a1, _scale(theta_ddot[1], e2), _cross(w1, _scale(theta_dot[1], e2)))
-        rho2 = _scale(-0.5 * self.L2, (R2[0][2], R2[1][2], R2[2][2]))  # joint 2 -> link-2 centre
-        acc_c2 = _add(acc_j2, _cross(a2, rho2), _cross(w2, _cross(w2, rho2)))
-
-        # Inward: force, and moment about the joint, that the inner body exerts on each link.
-        # f = m (a - g_vec) with g_vec = (0, 0, -g).
-        f2 = (self.m2 * acc_c2[0], self.m2 * acc_c2[1], self.m2 * (acc_c2[2] + gravity))
-        n2 = _add(_inertia_term(R2, self._I2d, w2, a2), _cross(rho2, f2))
-        f1_own = (self.m1 * acc_c1[0], self.m1 * acc_c1[1], self.m1 * (acc_c1[2] + gravity))
-        f1 = _add(f1_own, f2)
-        n1 = _add(_inertia_term(R1, self._I1d, w1, a1), _cross(rho1, f1_own), n2, _cross(r12, f2))
-
-        tau = (_dot(e1, n1), _dot(e2, n2))
-        force_world = _scale(-1.0, f1)  # reaction on the body at joint 1
-        moment_world = _add(_scale(-1.0, n1), _cross(r_j1, force_world))  # about the body centre
-        moment_body = tuple(R[0][i] * moment_world[0] + R[1][i] * moment_world[1]
-                            + R[2][i] * moment_world[2] for i in range(3))
-        return tau, force_world, moment_body
+        """Joint torques and the wrench on the base for the given motion: :func:`newton_euler`."""
+        return newton_euler(_mat(base.rotation), _vec(base.angular_velocity, 3),
+                            _vec(base.angular_acceleration, 3), _vec(base.linear_acceleration, 3),
+                            _vec(theta, 2), _vec(theta_dot, 2), _vec(theta_ddot, 2), float(gravity),
+                            self.parameters)
 
     def terms(self, base: BaseMotion, theta: Sequence[float], theta_dot: Sequence[float],
               theta_ddot: Sequence[float]) -> ArmTerms:
@@ -167,75 +144,163 @@ class NominalArm:
         )
 
     def joint_inertias(self, theta: Sequence[float]) -> tuple:
-        """(M1, M2): diagonal of the arm's joint-space mass matrix, kg m^2.
-
-        M1 = I1xx + m1 (L1/2)^2 + m2 L1^2 + link 2 about the joint-1 axis
-        (depends on theta2); M2 = I2yy + m2 (L2/2)^2 (constant).
-        """
-        c2 = math.cos(theta[1])
-        s2 = math.sin(theta[1])
-        I1 = self._I1d
-        I2 = self._I2d
-        # Link 2 about joint-1 axis (x1): its inertia about its centre projected on x1,
-        # plus m2 times the squared distance of its centre from that axis.
-        # In frame 1 the link-2 centre is (-L2/2 s2, 0, -L1 - L2/2 c2) (link along -z2).
-        i2_axis = I2[0] * c2 * c2 + I2[2] * s2 * s2
-        dist2 = (self.L1 + 0.5 * self.L2 * c2) ** 2  # squared distance to x1 (y = 0)
-        M1 = I1[0] + self.m1 * (0.5 * self.L1) ** 2 + i2_axis + self.m2 * dist2
-        M2 = I2[1] + self.m2 * (0.5 * self.L2) ** 2
-        return M1, M2
+        """(M1, M2): diagonal of the arm's joint-space mass matrix, kg m^2 (:func:`joint_inertias_at`)."""
+        return joint_inertias_at(float(theta[1]), self.parameters)
 
 
-# Plain-float 3-vector and 3x3 helpers (tuples).
+@kernel
+def joint_inertias_at(theta2, arm):
+    """(M1, M2): diagonal of the arm's joint-space mass matrix at joint-2 angle theta2, kg m^2.
+
+    M1 = I1xx + m1 (L1/2)^2 + m2 L1^2 + link 2 about the joint-1 axis
+    (depends on theta2); M2 = I2yy + m2 (L2/2)^2 (constant). ``arm``:
+    ``NominalArm.parameters``. Squares are written as products: numba
+    compiles ``x ** 2`` to ``x * x``, CPython calls ``pow`` (which is off by
+    an ulp now and then), and the two must compute the same.
+    """
+    _, L1, L2, m1, m2, I1, I2 = arm
+    c2 = math.cos(theta2)
+    s2 = math.sin(theta2)
+    # Link 2 about joint-1 axis (x1): its inertia about its centre projected on x1,
+    # plus m2 times the squared distance of its centre from that axis.
+    # In frame 1 the link-2 centre is (-L2/2 s2, 0, -L1 - L2/2 c2) (link along -z2).
+    i2_axis = I2[0] * c2 * c2 + I2[2] * s2 * s2
+    distance = L1 + 0.5 * L2 * c2  # to x1 (y = 0)
+    M1 = I1[0] + m1 * ((0.5 * L1) * (0.5 * L1)) + i2_axis + m2 * (distance * distance)
+    M2 = I2[1] + m2 * ((0.5 * L2) * (0.5 * L2))
+    return M1, M2
+
+
+@kernel
+def newton_euler(R, angular_velocity, angular_acceleration, linear_acceleration, theta, theta_dot,
+                 theta_ddot, gravity, arm):
+    """Joint torques and the wrench on the base for the given motion (world-frame recursion).
+
+    Floats and tuples of floats only (a numba kernel: the controller runs it
+    twice a step). ``R``: body-to-world rotation as three row tuples;
+    ``angular_velocity``, ``angular_acceleration``: the base's, body frame;
+    ``linear_acceleration``: the body centre's, world frame; ``theta*``: the
+    two joints'; ``arm``: ``NominalArm.parameters``. Returns
+    ``((tau1, tau2), F_mq, M_mq)``: F_mq in the world frame, M_mq in the body
+    frame about the body centre.
+    """
+    L0, L1, L2, m1, m2, I1d, I2d = arm
+    w0 = _mv(R, angular_velocity)
+    a0 = _mv(R, angular_acceleration)
+    acc0 = linear_acceleration
+    R1 = _mm(R, _rx(theta[0]))
+    R2 = _mm(R1, _ry(theta[1]))
+    e1 = (R1[0][0], R1[1][0], R1[2][0])  # joint-1 axis x1, world
+    e2 = (R1[0][1], R1[1][1], R1[2][1])  # joint-2 axis y1, world
+
+    # Outward: velocities and accelerations.
+    r_j1 = _scale(-L0, (R[0][2], R[1][2], R[2][2]))  # body centre -> joint 1
+    acc_j1 = _add3(acc0, _cross(a0, r_j1), _cross(w0, _cross(w0, r_j1)))
+    w1 = _add2(w0, _scale(theta_dot[0], e1))
+    a1 = _add3(a0, _scale(theta_ddot[0], e1), _cross(w0, _scale(theta_dot[0], e1)))
+    rho1 = _scale(-0.5 * L1, (R1[0][2], R1[1][2], R1[2][2]))  # joint 1 -> link-1 centre
+    r12 = _scale(2.0, rho1)  # joint 1 -> joint 2
+    acc_c1 = _add3(acc_j1, _cross(a1, rho1), _cross(w1, _cross(w1, rho1)))
+    acc_j2 = _add3(acc_j1, _cross(a1, r12), _cross(w1, _cross(w1, r12)))
+    w2 = _add2(w1, _scale(theta_dot[1], e2))
+    a2 = _add3(a1, _scale(theta_ddot[1], e2), _cross(w1, _scale(theta_dot[1], e2)))
+    rho2 = _scale(-0.5 * L2, (R2[0][2], R2[1][2], R2[2][2]))  # joint 2 -> link-2 centre
+    acc_c2 = _add3(acc_j2, _cross(a2, rho2), _cross(w2, _cross(w2, rho2)))
+
+    # Inward: force, and moment about the joint, that the inner body exerts on each link.
+    # f = m (a - g_vec) with g_vec = (0, 0, -g).
+    f2 = (m2 * acc_c2[0], m2 * acc_c2[1], m2 * (acc_c2[2] + gravity))
+    n2 = _add2(_inertia_term(R2, I2d, w2, a2), _cross(rho2, f2))
+    f1_own = (m1 * acc_c1[0], m1 * acc_c1[1], m1 * (acc_c1[2] + gravity))
+    f1 = _add2(f1_own, f2)
+    n1 = _add4(_inertia_term(R1, I1d, w1, a1), _cross(rho1, f1_own), n2, _cross(r12, f2))
+
+    tau = (_dot(e1, n1), _dot(e2, n2))
+    force_world = _scale(-1.0, f1)  # reaction on the body at joint 1
+    moment_world = _add2(_scale(-1.0, n1), _cross(r_j1, force_world))  # about the body centre
+    return tau, force_world, _mtv(R, moment_world)  # moment in the body frame
+
+
+# Float 3-vector and 3x3 helpers on tuples (kernels, called from newton_euler). The sums add
+# left to right from 0.0, as the loop they replace did (the 0.0 only turns a -0.0 into 0.0).
 def _mat(m):
     return tuple(tuple(float(v) for v in row) for row in m)
 
 
+def _vec(v, size):
+    return tuple(float(v[i]) for i in range(size))
+
+
+@kernel
 def _mv(m, v):
-    x, y, z = float(v[0]), float(v[1]), float(v[2])
-    return tuple(row[0] * x + row[1] * y + row[2] * z for row in m)
+    """m v."""
+    return (m[0][0] * v[0] + m[0][1] * v[1] + m[0][2] * v[2],
+            m[1][0] * v[0] + m[1][1] * v[1] + m[1][2] * v[2],
+            m[2][0] * v[0] + m[2][1] * v[1] + m[2][2] * v[2])
 
 
+@kernel
+def _mtv(m, v):
+    """m^T v."""
+    return (m[0][0] * v[0] + m[1][0] * v[1] + m[2][0] * v[2],
+            m[0][1] * v[0] + m[1][1] * v[1] + m[2][1] * v[2],
+            m[0][2] * v[0] + m[1][2] * v[1] + m[2][2] * v[2])
+
+
+@kernel
 def _mm(a, b):
-    return tuple(tuple(a[i][0] * b[0][j] + a[i][1] * b[1][j] + a[i][2] * b[2][j] for j in range(3))
-                 for i in range(3))
+    """a b, by rows: row i of a b is a[i] b = b^T a[i]."""
+    return _mtv(b, a[0]), _mtv(b, a[1]), _mtv(b, a[2])
 
 
+@kernel
 def _rx(angle):
     c, s = math.cos(angle), math.sin(angle)
     return ((1.0, 0.0, 0.0), (0.0, c, -s), (0.0, s, c))
 
 
+@kernel
 def _ry(angle):
     c, s = math.cos(angle), math.sin(angle)
     return ((c, 0.0, s), (0.0, 1.0, 0.0), (-s, 0.0, c))
 
 
-def _add(*vs):
-    x = y = z = 0.0
-    for v in vs:
-        x += v[0]
-        y += v[1]
-        z += v[2]
-    return (x, y, z)
+@kernel
+def _add2(a, b):
+    return (0.0 + a[0] + b[0], 0.0 + a[1] + b[1], 0.0 + a[2] + b[2])
 
 
+@kernel
+def _add3(a, b, c):
+    return (0.0 + a[0] + b[0] + c[0], 0.0 + a[1] + b[1] + c[1], 0.0 + a[2] + b[2] + c[2])
+
+
+@kernel
+def _add4(a, b, c, d):
+    return (0.0 + a[0] + b[0] + c[0] + d[0], 0.0 + a[1] + b[1] + c[1] + d[1],
+            0.0 + a[2] + b[2] + c[2] + d[2])
+
+
+@kernel
 def _scale(k, v):
     return (k * v[0], k * v[1], k * v[2])
 
 
+@kernel
 def _dot(a, b):
     return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 
 
+@kernel
 def _cross(a, b):
     return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
 
 
+@kernel
 def _inertia_term(Rk, diag, w, a):
     """I_w a + w x (I_w w) with I_w = Rk diag(diag) Rk^T (world-frame inertia about the centre)."""
-    wl = tuple(Rk[0][i] * w[0] + Rk[1][i] * w[1] + Rk[2][i] * w[2] for i in range(3))
-    al = tuple(Rk[0][i] * a[0] + Rk[1][i] * a[1] + Rk[2][i] * a[2] for i in range(3))
+    wl = _mtv(Rk, w)
+    al = _mtv(Rk, a)
     hl = (diag[0] * wl[0], diag[1] * wl[1], diag[2] * wl[2])
-    tl = _add((diag[0] * al[0], diag[1] * al[1], diag[2] * al[2]), _cross(wl, hl))
+    tl = _add2((diag[0] * al[0], diag[1] * al[1], diag[2] * al[2]), _cross(wl, hl))
     return _mv(Rk, tl)
