@@ -1,5 +1,6 @@
-"""The trajectory executable, fed stepped states (as the simulator sends them), answers each
-step with the setpoint of its exact sim time and publishes each payload event once."""
+"""The trajectory executable, fed stepped states (as the simulator sends them), answers state k
+with the setpoint of step k + 1 (sent ahead, at its exact sim time) and publishes each payload
+event once; with a period that does not match the stamps it falls back to answering step k."""
 
 import textwrap
 
@@ -50,18 +51,19 @@ def test_setpoints_follow_the_states_and_events_are_published_once(ros, tmp_path
         state = State(step=step)
         state.header.stamp = Time(sec=t_ns // 1_000_000_000, nanosec=t_ns % 1_000_000_000)
         state_pub.publish(state)
-        ros.spin_until(lambda: step in setpoints, timeout_s=5.0, what=f"the setpoint of step {step}")
+        ahead = step + 1 if step > 0 else 0  # look-ahead starts once state 1 confirmed the period
+        ros.spin_until(lambda: ahead in setpoints, timeout_s=5.0, what=f"the setpoint of step {ahead}")
     state_pub.publish(state)  # a re-sent state: answered again, no new event
     ros.spin_for(0.3)
 
-    for step in (0, 1, 149, 150, 151, 400, last_step):
+    for step in (0, 1, 149, 150, 151, 400, last_step, last_step + 1):
         t = step * PERIOD_NS / 1e9
         expected = scenario.reference(t)
         got = setpoints[step]
         assert (got.header.stamp.sec * 1_000_000_000 + got.header.stamp.nanosec) == step * PERIOD_NS
         for field in ("position", "velocity", "acceleration", "jerk", "snap"):
             assert list(getattr(got, field)) == list(getattr(expected, field)), (step, field)
-    assert sorted(setpoints) == list(range(last_step + 1))
+    assert sorted(setpoints) == list(range(last_step + 2))
 
     assert [(e.event, e.time) for e in events] == [(PayloadEvent.PICK, 0.3), (PayloadEvent.PLACE, 0.6)]
     pick = events[0]
@@ -69,3 +71,28 @@ def test_setpoints_follow_the_states_and_events_are_published_once(ros, tmp_path
     # published ahead of its time (event_lead_s = 0.1 s of sim time) so the simulator has it queued
     assert pick.step * PERIOD_NS / 1e9 == pytest.approx(0.2, abs=0.0021)
     assert statuses and statuses[-1].complete and statuses[-1].step == 500
+
+
+def test_a_period_that_does_not_match_the_stamps_turns_look_ahead_off(ros, tmp_path):
+    from builtin_interfaces.msg import Time
+    from quadmanip_msgs.msg import Setpoint, State
+
+    path = tmp_path / "short.yaml"
+    path.write_text(SCENARIO)
+    node = ros.node("fake_simulator")
+    setpoints = []
+    node.create_subscription(Setpoint, "setpoint", setpoints.append, STREAM)
+    state_pub = node.create_publisher(State, "state", STREAM)
+    trajectory = ros.start("quadmanip_control", "trajectory", parameters={"scenario": str(path), "period_s": 0.004})
+    ros.spin_until(lambda: state_pub.get_subscription_count() > 0 and node.count_publishers("setpoint") > 0,
+                   timeout_s=20.0, what="the trajectory node's endpoints")
+    for step in range(3):  # stamps 2 ms apart, the node told 4 ms
+        t_ns = step * PERIOD_NS
+        state = State(step=step)
+        state.header.stamp = Time(sec=0, nanosec=t_ns)
+        state_pub.publish(state)
+        ros.spin_until(lambda: any(m.step == step for m in setpoints), timeout_s=5.0, what=f"setpoint {step}")
+    ros.spin_for(0.3)
+    # step 0 fits any period, state 1 shows the mismatch: each state gets the setpoint of its own stamp
+    assert [(m.step, m.header.stamp.nanosec) for m in setpoints] == [(0, 0), (1, 2_000_000), (2, 4_000_000)]
+    assert "not step x period_s" in trajectory.log_text()

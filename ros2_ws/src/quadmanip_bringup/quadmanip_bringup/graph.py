@@ -121,6 +121,8 @@ def _run_graph_in_domain(config: GraphRunConfig, domain_id: int,
     # and the finally below stops every node it started
     rclpy.init(context=context, domain_id=domain_id, signal_handler_options=SignalHandlerOptions.NO)
     monitor = rclpy.create_node("quadmanip_launcher", context=context)
+    # Not the EventsExecutor of the nodes: it calls faulthandler.enable(), which needs a real stderr, and
+    # the launcher runs inside other programs (pytest's captured output, notebooks).
     executor = rclpy.executors.SingleThreadedExecutor(context=context)
     executor.add_node(monitor)
     latest = {"t": 0.0, "complete": False, "last_progress": time.monotonic()}
@@ -167,11 +169,12 @@ def _run_graph_in_domain(config: GraphRunConfig, domain_id: int,
         return True
 
     try:
-        sim_time_params = {"use_sim_time": True}
-        start("quadmanip_bringup", "recorder", {**sim_time_params, "output": bag_dir, "stats_file": stats("recorder")})
-        start("quadmanip_control", executable, {**sim_time_params, "period_s": 1.0 / config.publish_rate_hz,
-                                                "stats_file": stats(executable)})
-        start("quadmanip_control", "trajectory", {**sim_time_params, "scenario": config.scenario,
+        # No use_sim_time: every node takes its times from the stamps of the messages it handles (the
+        # recorder too), and with it each would also deserialize every /clock message.
+        period_s = 1.0 / config.publish_rate_hz
+        start("quadmanip_bringup", "recorder", {"output": bag_dir, "stats_file": stats("recorder")})
+        start("quadmanip_control", executable, {"period_s": period_s, "stats_file": stats(executable)})
+        start("quadmanip_control", "trajectory", {"scenario": config.scenario, "period_s": period_s,
                                                   "stats_file": stats("trajectory")})
         try:
             wait_for_nodes(monitor, ["recorder", f"{config.controller}_controller", "trajectory"],
@@ -188,8 +191,12 @@ def _run_graph_in_domain(config: GraphRunConfig, domain_id: int,
                                              **_initial_state_parameters(config)})
         latest["last_progress"] = time.monotonic()
         vehicle_lost = False
+        next_check = 0.0
         while True:
             executor.spin_once(timeout_sec=0.05)
+            if time.monotonic() < next_check:
+                continue  # /clock comes at the step rate; the checks below need doing only every 50 ms
+            next_check = time.monotonic() + 0.05
             for process in processes:
                 if config.kill_at.get(process.executable, float("inf")) <= latest["t"] and process.alive():
                     process.kill()  # SIGKILL: the fault the launcher must detect and name

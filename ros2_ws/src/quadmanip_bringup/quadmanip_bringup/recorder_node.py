@@ -2,8 +2,12 @@
 
 Subscriptions are ``raw=True``: the serialized CDR bytes go to the bag
 without being deserialized. Reliable QoS with a deep queue, so a lockstep run
-loses nothing. Timestamps are the node's clock (sim time when
-``use_sim_time`` is set, as the launcher does). The bag is finalised on
+loses nothing. Each message's log time is its own sim-time stamp: every
+recorded type begins with a ``builtin_interfaces/Time`` (``std_msgs/Header``,
+or ``rosgraph_msgs/Clock``), read straight from the CDR bytes
+(``stamp_from_cdr``), so the bag's times are exact and need no ``/clock``
+subscription (nor ``use_sim_time``); a message too short to hold one gets the
+node's clock. The bag is finalised on
 SIGINT and SIGTERM after draining what is still queued (until nothing has
 arrived for ``DRAIN_QUIET_S``), and per-topic counts are logged (and written
 to ``stats_file`` when given).
@@ -13,7 +17,9 @@ from __future__ import annotations
 
 import importlib
 import json
+import struct
 import time
+from typing import Optional
 
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.node import Node
@@ -30,6 +36,18 @@ LATCHED_QOS = QoSProfile(depth=50, reliability=QoSReliabilityPolicy.RELIABLE,
                          durability=QoSDurabilityPolicy.TRANSIENT_LOCAL)
 LATCHED_TOPICS = ("payload_event", "scenario_status")  # published transient-local by the trajectory node
 DRAIN_QUIET_S = 0.5  # s without a message that ends the drain after a stop signal
+
+
+def stamp_from_cdr(data: bytes) -> Optional[int]:
+    """The leading ``builtin_interfaces/Time`` of a CDR-serialized message, ns (None if too short).
+
+    CDR layout: a 4-byte encapsulation header (byte 1 is 1 for little endian),
+    then int32 sec and uint32 nanosec.
+    """
+    if len(data) < 12:
+        return None
+    sec, nanosec = struct.unpack_from("<iI" if data[1] & 1 else ">iI", data, 4)
+    return sec * 1_000_000_000 + nanosec
 
 
 def python_type(ros_type: str):
@@ -67,7 +85,8 @@ class RecorderNode(Node):
         self.get_logger().info(f"recording {sorted(self.counts)} to {output}")
 
     def write(self, connection, topic: str, data: bytes) -> None:
-        self.writer.write(connection, self.get_clock().now().nanoseconds, data)
+        stamp = stamp_from_cdr(data)
+        self.writer.write(connection, self.get_clock().now().nanoseconds if stamp is None else stamp, data)
         self.counts[topic] += 1
         self.last_write = time.monotonic()
 

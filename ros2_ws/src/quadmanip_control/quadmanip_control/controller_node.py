@@ -217,6 +217,10 @@ class ControllerNode(Node):
     def answer(self, step: int, use_held: bool = False) -> None:
         state = self.states.get(step)
         setpoint = self.setpoints.get(step)
+        if setpoint is not None and state is not None and setpoint.header.stamp != state.header.stamp:
+            self.get_logger().warning(f"setpoint for step {step} has another stamp than the state; waiting for "
+                                      "the right one", throttle_duration_sec=WARN_THROTTLE_S)
+            setpoint = None
         if state is None or (setpoint is None and not use_held):
             return
         measurement = measurement_from_state(state)

@@ -29,6 +29,22 @@ class PublishCounts:
                 json.dump({"published": dict(self.counts)}, stream, indent=1)
 
 
+def make_executor(context):
+    """The executor every quadmanip process spins with.
+
+    rclpy's EventsExecutor spends far less per message than the
+    SingleThreadedExecutor, which rebuilds its wait set for every callback
+    (docs/BENCHMARKS.md); QUADMANIP_EXECUTOR=single selects the classic one.
+    """
+    if os.environ.get("QUADMANIP_EXECUTOR", "events") == "events":
+        from rclpy.experimental import EventsExecutor
+
+        return EventsExecutor(context=context)
+    from rclpy.executors import SingleThreadedExecutor
+
+    return SingleThreadedExecutor(context=context)
+
+
 def spin_until_signalled(node, drain=None) -> int:
     """Spin ``node`` until SIGINT or SIGTERM; returns the signal number.
 
@@ -39,20 +55,10 @@ def spin_until_signalled(node, drain=None) -> int:
     still queued. Before returning, every publisher waits (up to 1 s) until its
     reliable subscribers have acknowledged what it sent.
     """
-    from rclpy.executors import SingleThreadedExecutor
-
     received = []
     for signum in (signal.SIGINT, signal.SIGTERM):
         signal.signal(signum, lambda number, _frame: received.append(number))
-    # rclpy's EventsExecutor spends far less per message than the SingleThreadedExecutor, which
-    # rebuilds its wait set for every callback (docs/BENCHMARKS.md); QUADMANIP_EXECUTOR=single
-    # selects the classic one.
-    if os.environ.get("QUADMANIP_EXECUTOR", "events") == "events":
-        from rclpy.experimental import EventsExecutor
-
-        executor = EventsExecutor(context=node.context)
-    else:
-        executor = SingleThreadedExecutor(context=node.context)
+    executor = make_executor(node.context)
     executor.add_node(node)
     try:
         while not received:

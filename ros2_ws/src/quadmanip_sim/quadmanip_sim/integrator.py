@@ -16,6 +16,8 @@ from Python.
 
 from __future__ import annotations
 
+import math
+
 from quadmanip_sim.dynamics import state_derivative, unpack_body
 from quadmanip_sim.jit import kernel
 
@@ -36,3 +38,12 @@ def rk4_advance(packed_body, x, rotor_speeds, joint_torques, h, steps):
         k4 = state_derivative(body, x + h * k3, rotor_speeds, joint_torques)
         x = x + sixth * (k1 + 2.0 * (k2 + k3) + k4)
     return x
+
+
+@kernel
+def all_finite(x):
+    """True if no element of x is NaN or infinite (one kernel call instead of numpy's two)."""
+    for value in x:
+        if not math.isfinite(value):
+            return False
+    return True

@@ -20,7 +20,7 @@ from typing import Optional, Sequence, Tuple
 import numpy as np
 
 from quadmanip_sim.dynamics import QuadManipulatorDynamics, observation_terms
-from quadmanip_sim.integrator import rk4_advance
+from quadmanip_sim.integrator import all_finite, rk4_advance
 from quadmanip_sim.params import PlantParams
 from quadmanip_sim.payload import Payload
 
@@ -176,7 +176,7 @@ class Plant:
         except (ArithmeticError, ValueError) as error:  # 1/cos(theta) at the singularity; cos(inf) uncompiled
             raise PlantDivergedError(f"state left the finite numbers within {duration_s} s ({error}); "
                                      f"last finite state q={self._x[:8].tolist()}") from None
-        if not np.isfinite(x).all():
+        if not all_finite(x):
             raise PlantDivergedError(f"state not finite after {duration_s} s; last finite state "
                                      f"q={self._x[:8].tolist()}")
         self._x = x

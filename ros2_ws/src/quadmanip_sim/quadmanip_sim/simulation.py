@@ -129,7 +129,7 @@ class Simulation:
 
     def advance(self, rotor_speeds: Sequence[float], joint_torques: Sequence[float]) -> List[ScheduledPayloadEvent]:
         """Apply due events, clip and hold the command, integrate one period, step += 1; returns the events applied."""
-        omega, torque = self.plant.clip_actuators(rotor_speeds, joint_torques)  # validate before changing anything
+        self.plant.apply_actuators(rotor_speeds, joint_torques)  # validates (raises) before anything changes
         applied = []
         while self._queue and self._queue[0].step <= self._step:
             event = self._queue.pop(0)
@@ -138,7 +138,6 @@ class Simulation:
             else:
                 self.plant.place()
             applied.append(event)
-        self.plant.apply_actuators(omega, torque)
         self.plant.advance(self.period_s)
         self._step += 1
         return applied

@@ -88,8 +88,10 @@ class SimulatorNode(Node):
     # --- publishing -----------------------------------------------------------------
     def publish_state(self) -> None:
         step, time_ns, observation = self.simulation.observe()
-        self.published.publish(self.clock_pub, clock_message(time_ns))
+        # State first: it is what the controller waits for (the lockstep critical path); the rest is
+        # published while the controller computes.
         self.published.publish(self.state_pub, state_message(step, time_ns, observation))
+        self.published.publish(self.clock_pub, clock_message(time_ns))
         self.published.publish(self.odom_pub, odometry_message(time_ns, observation))
         self.published.publish(self.joint_pub, joint_state_message(time_ns, observation))
         self.waiting_since = self.steady.now()
