@@ -26,6 +26,9 @@ CONTROLLER_EXECUTABLES = {"fbl": "fbl_controller", "dflc": "dflc_controller", "f
 MODES = ("lockstep", "realtime")
 
 
+POLL_PERIOD_S = 0.05  # wall s between the launcher's looks at sim time, node health and the end
+
+
 class GraphRunError(RuntimeError):
     """The graph run failed; ``node`` names the culprit when one is known.
 
@@ -122,7 +125,7 @@ def _run_graph_in_domain(config: GraphRunConfig, domain_id: int,
     rclpy.init(context=context, domain_id=domain_id, signal_handler_options=SignalHandlerOptions.NO)
     monitor = rclpy.create_node("quadmanip_launcher", context=context)
     # Not the EventsExecutor of the nodes: it calls faulthandler.enable(), which needs a real stderr, and
-    # the launcher runs inside other programs (pytest's captured output, notebooks).
+    # the launcher runs inside other programs (pytest's captured output, notebooks). It is polled anyway.
     executor = rclpy.executors.SingleThreadedExecutor(context=context)
     executor.add_node(monitor)
     latest = {"t": 0.0, "complete": False, "last_progress": time.monotonic()}
@@ -191,12 +194,12 @@ def _run_graph_in_domain(config: GraphRunConfig, domain_id: int,
                                              **_initial_state_parameters(config)})
         latest["last_progress"] = time.monotonic()
         vehicle_lost = False
-        next_check = 0.0
         while True:
-            executor.spin_once(timeout_sec=0.05)
-            if time.monotonic() < next_check:
-                continue  # /clock comes at the step rate; the checks below need doing only every 50 ms
-            next_check = time.monotonic() + 0.05
+            # Poll at 20 Hz rather than wake for every /clock (it comes at the step rate): both
+            # subscriptions keep only their latest message (depth 1), so a few takes drain them.
+            time.sleep(POLL_PERIOD_S)
+            for _ in range(4):
+                executor.spin_once(timeout_sec=0.0)
             for process in processes:
                 if config.kill_at.get(process.executable, float("inf")) <= latest["t"] and process.alive():
                     process.kill()  # SIGKILL: the fault the launcher must detect and name

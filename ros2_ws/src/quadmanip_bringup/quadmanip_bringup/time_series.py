@@ -21,6 +21,9 @@ COLUMNS = {
     "command_rotor_speeds": 4, "command_joint_torques": 2,  # ActuatorCommand (NaN where none)
     "mixer_saturated": 1,
 }
+ROW_WIDTH = sum(COLUMNS.values())
+_OFFSETS = {name: sum(list(COLUMNS.values())[:i]) for i, name in enumerate(COLUMNS)}
+_COMMAND_START = _OFFSETS["command_rotor_speeds"]  # the row of a state recorded without a command ends here
 STATE_FIELDS = ("position", "velocity", "euler", "euler_rates", "body_rates", "joint_position",
                 "joint_velocity", "rotor_speeds", "joint_torques", "arm_force", "arm_moment",
                 "end_effector_position")
@@ -33,7 +36,9 @@ class TimeSeries:
                             for name, width in COLUMNS.items()}
             self._length = len(columns["t"])
         else:
-            self.columns = {name: np.full((capacity, width), np.nan) for name, width in COLUMNS.items()}
+            # One (capacity, ROW_WIDTH) table, each column a view of its slice: ``append`` writes a row at once.
+            self._rows = np.full((capacity, ROW_WIDTH), np.nan)
+            self.columns = {name: self._rows[:, start:start + COLUMNS[name]] for name, start in _OFFSETS.items()}
             self._length = 0
 
     def __len__(self) -> int:
@@ -48,20 +53,17 @@ class TimeSeries:
 
     def append(self, step, t, observation, reference, output) -> None:
         """Add the row of one state: the plant's observation, the setpoint, the controller's answer."""
-        i = self._length
-        c = self.columns
-        c["step"][i, 0] = step
-        c["t"][i, 0] = t
-        for name in STATE_FIELDS:
-            c[name][i] = getattr(observation, name)
-        c["payload_mass"][i, 0] = observation.payload_mass
-        c["reference_position"][i] = reference.position
-        c["reference_velocity"][i] = reference.velocity
+        o = observation
+        row = [step, t, *o.position, *o.velocity, *o.euler, *o.euler_rates, *o.body_rates, *o.joint_position,
+               *o.joint_velocity, *o.rotor_speeds, *o.joint_torques, o.payload_mass, *o.arm_force,
+               *o.arm_moment, *o.end_effector_position, *reference.position, *reference.velocity]
         if output is not None:
-            c["command_rotor_speeds"][i] = output.rotor_speeds
-            c["command_joint_torques"][i] = output.joint_torques
-            c["mixer_saturated"][i, 0] = float(output.status.mixer_saturated)
-        self._length = i + 1
+            row += [*output.rotor_speeds, *output.joint_torques, float(output.status.mixer_saturated)]
+        if len(row) not in (ROW_WIDTH, _COMMAND_START):
+            raise ValueError(f"time series row: {len(row)} values, expected {ROW_WIDTH} (or {_COMMAND_START} "
+                             "without a command): a field has the wrong length")
+        self._rows[self._length, :len(row)] = row  # in COLUMNS order; without a command the rest stays NaN
+        self._length += 1
 
     def trimmed(self) -> "TimeSeries":
         return TimeSeries(columns={name: column[: self._length] for name, column in self.columns.items()})

@@ -29,7 +29,7 @@ def vehicle_lost(observation: Observation) -> Optional[str]:
     """Why the vehicle is lost (non-finite state, or tipped past 90 degrees), or None."""
     values = (*observation.position, *observation.velocity, *observation.euler, *observation.joint_position,
               *observation.joint_velocity)
-    if not all(math.isfinite(v) for v in values):
+    if not all(map(math.isfinite, values)):
         return "the state is not finite"
     phi, theta, _psi = observation.euler
     if abs(phi) >= TILT_LIMIT_RAD or abs(theta) >= TILT_LIMIT_RAD:
