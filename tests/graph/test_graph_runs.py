@@ -107,7 +107,8 @@ def test_bag_opens_with_two_readers_and_lost_nothing(graph_run):
     assert last_state is not None and math.isfinite(last_state.position[0])
     for topic in ("/state", "/command", "/setpoint", "/clock", "/controller_status", "/odom", "/joint_states"):
         entry = metrics["messages"][topic]
-        assert entry["published"] == entry["recorded"] == counts[topic] > 7000, (topic, entry)
+        minimum = 700 if topic in ("/odom", "/joint_states") else 7000  # odometry_every_steps = 10 by default
+        assert entry["published"] == entry["recorded"] == counts[topic] > minimum, (topic, entry)
 
 
 def test_launcher_names_a_missing_controller_executable(tmp_path):

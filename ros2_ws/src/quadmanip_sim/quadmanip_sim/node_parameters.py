@@ -30,6 +30,7 @@ class SimulatorConfig:
     command_timeout_periods: int
     stats_file: str
     wait_for_subscribers: int
+    odometry_every_steps: int
     initial_state: InitialState
 
 
@@ -49,6 +50,9 @@ _SCALARS = (
     ("command_timeout_periods", 10, "realtime: a command older than this many periods triggers the failsafe",
      (1, 1000000)),
     ("stats_file", "", "optional JSON file for the per-topic publish counts written at shutdown", None),
+    ("odometry_every_steps", 10, "publish odom and joint_states (the data of state, for standard ROS tools) at "
+                                 "every N-th step; 1 = every step (each message costs CPU on the lockstep path)",
+     (1, 1000000)),
     ("wait_for_subscribers", 0, "start (publish state 0) only once 'state' has this many subscribers and "
                                 "/clock, odom, joint_states one each (so a recorder misses nothing)", (0, 1000)),
 )
@@ -104,4 +108,5 @@ def declare_simulator_parameters(node: Node) -> SimulatorConfig:
                            on_lockstep_timeout=values["on_lockstep_timeout"],
                            command_timeout_periods=values["command_timeout_periods"],
                            stats_file=values["stats_file"],
-                           wait_for_subscribers=values["wait_for_subscribers"], initial_state=initial)
+                           wait_for_subscribers=values["wait_for_subscribers"],
+                           odometry_every_steps=values["odometry_every_steps"], initial_state=initial)

@@ -1,8 +1,9 @@
 """The simulator node: owns sim time, integrates the truth model, publishes the state.
 
 Topics (relative, so a graph can live in a namespace):
-  out  /clock (rosgraph_msgs/Clock), state (quadmanip_msgs/State),
-       odom (nav_msgs/Odometry), joint_states (sensor_msgs/JointState)
+  out  /clock (rosgraph_msgs/Clock), state (quadmanip_msgs/State) every step;
+       odom (nav_msgs/Odometry), joint_states (sensor_msgs/JointState) every
+       ``odometry_every_steps`` steps (default 10: 50 Hz at 500 Hz)
   in   command (quadmanip_msgs/ActuatorCommand), payload_event (quadmanip_msgs/PayloadEvent)
 Service: ~/reset (std_srvs/Trigger) back to the initial_* parameters, step 0.
 
@@ -92,8 +93,9 @@ class SimulatorNode(Node):
         # published while the controller computes.
         self.published.publish(self.state_pub, state_message(step, time_ns, observation))
         self.published.publish(self.clock_pub, clock_message(time_ns))
-        self.published.publish(self.odom_pub, odometry_message(time_ns, observation))
-        self.published.publish(self.joint_pub, joint_state_message(time_ns, observation))
+        if step % self.config.odometry_every_steps == 0:
+            self.published.publish(self.odom_pub, odometry_message(time_ns, observation))
+            self.published.publish(self.joint_pub, joint_state_message(time_ns, observation))
         self.waiting_since = self.steady.now()
         reason = vehicle_lost(observation)
         if reason:
