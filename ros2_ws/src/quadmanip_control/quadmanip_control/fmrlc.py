@@ -25,7 +25,7 @@ import numpy as np
 from quadmanip_control.channels import PSI, THETA1, THETA2, Z
 from quadmanip_control.config_files import config_file, read_yaml
 from quadmanip_control.dflc import parse_config as parse_dflc_config
-from quadmanip_control.fmrlc_channel import N_SETS, FmrlcError, LearningChannel
+from quadmanip_control.fmrlc_channel import N_SETS, OUT_U, STATUS, ChannelBank, FmrlcError, LearningChannel
 from quadmanip_control.interfaces import (ChannelStatus, ControlOutput, Controller,
                                           ControllerStatusData, Measurement, Reference)
 from quadmanip_control.mixer import Mixer
@@ -147,6 +147,7 @@ class FMRLCController(Controller):
         self.parameter_set = parameter_set
         self._torque_limits = tuple(vehicle.joint_torque_limit)  # N m
         self._ordered = tuple(self.channels[n] for n in LEARNING_CHANNELS)
+        self._bank = ChannelBank(self._ordered)  # one kernel call steps all six, in this order
         self._warm_start = None  # {channel: (rules, g_e, g_c)} that reset() restores, or None
 
     @classmethod
@@ -198,23 +199,22 @@ class FMRLCController(Controller):
 
     def update(self, measurement: Measurement, reference: Reference) -> ControlOutput:
         theta_d, phi_d, e_xb, e_yb = self.position_flc.update(measurement, reference)
-        euler, joints = measurement.euler, measurement.joint_position
-        z, phi, theta, psi, theta1, theta2 = self._ordered
-        thrust = z.update(reference.position[Z], measurement.position[2])
-        ta1 = phi.update(phi_d, euler[0])
-        ta2 = theta.update(theta_d, euler[1])
-        ta3 = psi.update(reference.position[PSI], euler[2])
+        position, euler, joints = reference.position, measurement.euler, measurement.joint_position
+        # r and y of Z, phi, theta, psi, theta1, theta2 (LEARNING_CHANNELS order)
+        self._bank.update((float(position[Z]), float(phi_d), float(theta_d), float(position[PSI]),
+                           float(position[THETA1]), float(position[THETA2])),
+                          (float(measurement.position[2]), float(euler[0]), float(euler[1]), float(euler[2]),
+                           float(joints[0]), float(joints[1])))
+        rows = self._bank.state[:, STATUS].tolist()  # each channel's ChannelStatus fields, as floats
+        thrust, ta1, ta2, ta3 = rows[0][OUT_U], rows[1][OUT_U], rows[2][OUT_U], rows[3][OUT_U]
         limit1, limit2 = self._torque_limits
-        tau1 = max(-limit1, min(limit1, theta1.update(reference.position[THETA1], joints[0])))
-        tau2 = max(-limit2, min(limit2, theta2.update(reference.position[THETA2], joints[1])))
+        tau1 = max(-limit1, min(limit1, rows[4][OUT_U]))
+        tau2 = max(-limit2, min(limit2, rows[5][OUT_U]))
+        rows[4][OUT_U], rows[5][OUT_U] = tau1, tau2  # the joints report the torque sent
         mixed = self.mixer.speeds_from_wrench(thrust, ta1, ta2, ta3)
-        status = {"X": ChannelStatus(error=e_xb, output=theta_d),
-                  "Y": ChannelStatus(error=e_yb, output=phi_d)}
-        for channel in self._ordered:
-            g = channel.controller
-            status[channel.name] = ChannelStatus(channel.e, channel.u, g.g_e, g.g_c, channel.y_m,
-                                                 channel.y_e, channel.p)
-        status["theta1"].output, status["theta2"].output = tau1, tau2
+        status = {"X": ChannelStatus(e_xb, theta_d), "Y": ChannelStatus(e_yb, phi_d)}
+        for name, row in zip(LEARNING_CHANNELS, rows):
+            status[name] = ChannelStatus(*row)
         return ControlOutput(mixed.rotor_speeds, (tau1, tau2),
                              ControllerStatusData(status, mixed.saturated, mixed.action,
                                                   (thrust, ta1, ta2, ta3), mixed.achieved))

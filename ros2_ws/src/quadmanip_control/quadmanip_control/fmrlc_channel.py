@@ -16,7 +16,7 @@ are active, so at most four rules fire and every step is O(1).
 from __future__ import annotations
 
 import math
-from typing import Optional, Tuple
+from typing import Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -29,12 +29,19 @@ N_SETS = 11  # sets per input universe (paper V.A)
 Active = Tuple[Tuple[int, float], ...]
 
 # A channel's numeric state, one float array (so one kernel argument); each part holds a view of its slice.
-GAINS = slice(0, 2)  # g_e, g_c of the fuzzy controller (the auto-tuner rewrites them)
-REFERENCE = slice(2, 5)  # reference model: started (0/1), y_m(k-1), r(k-1)
-TUNER = slice(5, 8)  # auto-tuner: max|e|, max|c| of the current block, steps in it
-HISTORY = slice(8, 10)  # modifier: entries remembered (<= d), next slot of the ring
-PREVIOUS = slice(10, 13)  # channel: have a previous step (0/1), e(k-1), y_e(k-1)
-STATE_SIZE = 13
+# The first seven entries are the last step's diagnostics in the field order of
+# interfaces.ChannelStatus (error, output, g_e, g_c, y_m, y_e, p), so a row is a ChannelStatus.
+OUT_E, OUT_U = 0, 1  # e(k) = r - y, u(k)
+GAINS = slice(2, 4)  # g_e, g_c of the fuzzy controller (the auto-tuner rewrites them)
+OUT_Y_M, OUT_Y_E, OUT_P = 4, 5, 6  # y_m(k), y_e(k), p(k)
+STATUS = slice(0, 7)
+OUT_C, OUT_Y_C = 7, 8  # c(k), y_c(k)
+OUTPUTS = (OUT_E, OUT_U, OUT_Y_M, OUT_Y_E, OUT_P, OUT_C, OUT_Y_C)
+REFERENCE = slice(9, 12)  # reference model: started (0/1), y_m(k-1), r(k-1)
+TUNER = slice(12, 15)  # auto-tuner: max|e|, max|c| of the current block, steps in it
+HISTORY = slice(15, 17)  # modifier: entries remembered (<= d), next slot of the ring
+PREVIOUS = slice(17, 20)  # channel: have a previous step (0/1), e(k-1), y_e(k-1)
+STATE_SIZE = 20
 
 # The channel's constant parameters, one float array read by the step kernel.
 (P_A, P_B, P_INV_T, P_WRAP, P_UNIFORM, P_INV_STEP, P_G_U, P_G_YE, P_G_YC, P_G_P, P_THRESHOLD, P_LIMIT,
@@ -302,12 +309,20 @@ class AutoTuner:
         self.window_steps = max(1, int(round(window_s / period_s)))
         self.e_floor = float(e_floor)
         self.c_floor = float(c_floor)
-        self.enabled = bool(enabled)
+        self.enabled = enabled
         self._g_e0, self._g_c0 = controller.g_e, controller.g_c
         self._state = np.zeros(3) if state is None else state  # max|e|, max|c|, steps in this block
 
+    @property
+    def enabled(self) -> bool:
+        return self._enabled
+
+    @enabled.setter
+    def enabled(self, on: bool) -> None:
+        self._enabled = bool(on)  # a bool, as the step kernels take it
+
     def observe(self, e: float, c: float) -> None:
-        if self.enabled:
+        if self._enabled:
             _observe(self._state, self._controller._gains, self.window_steps, self.e_floor, self.c_floor,
                      float(e), float(c))
 
@@ -338,10 +353,11 @@ def _wrap(angle):
 
 @kernel
 def _channel_step(rules, inverse_rules, centres, params, state, fired, learning, tune, r, y):
-    """LearningChannel.update on arrays: (0, u, e, c, y_m, y_e, y_c, p), or (1, x, 0...) if an input x is not finite.
+    """LearningChannel.update on arrays: (0, u), or (1, x) if an input x is not finite.
 
     The same kernels as the parts' methods, in the order of the docstring of
-    LearningChannel; the state is changed as those methods change it.
+    LearningChannel; the state is changed as those methods change it, and the
+    step's u, e, c, y_m, y_e, y_c, p go to its OUT_* entries (left alone on failure).
     """
     y_m = _reference_step(params[P_A], params[P_B], state[REFERENCE], r)
     e = r - y
@@ -358,24 +374,42 @@ def _channel_step(rules, inverse_rules, centres, params, state, fired, learning,
     uniform, inv_step = params[P_UNIFORM] != 0.0, params[P_INV_STEP]
     i, n_i, mu_i0, mu_i1 = fuzzify(centres, uniform, inv_step, e * gains[0])
     if n_i == 0:
-        return 1, e * gains[0], 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+        return 1, e * gains[0]
     j, n_j, mu_j0, mu_j1 = fuzzify(centres, uniform, inv_step, c * gains[1])
     if n_j == 0:
-        return 1, c * gains[1], 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+        return 1, c * gains[1]
     u = _sum_cog(rules, i, n_i, mu_i0, mu_i1, j, n_j, mu_j0, mu_j1, params[P_G_U])
     p = 0.0
     if learning:
         jy, n_jy, mu_jy0, mu_jy1 = fuzzify(centres, uniform, inv_step, y_c * params[P_G_YC])
         if n_jy == 0:
-            return 1, y_c * params[P_G_YC], 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+            return 1, y_c * params[P_G_YC]
         iy, n_iy, mu_iy0, mu_iy1 = fuzzify(centres, uniform, inv_step, y_e * params[P_G_YE])
         if n_iy == 0:
-            return 1, y_e * params[P_G_YE], 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+            return 1, y_e * params[P_G_YE]
         p = _sum_cog(inverse_rules, iy, n_iy, mu_iy0, mu_iy1, jy, n_jy, mu_jy0, mu_jy1, params[P_G_P])
         p = _modify(rules, fired, state[HISTORY], params[P_D], params[P_THRESHOLD], params[P_G_U],
                     params[P_LIMIT], p)
     _remember(fired, state[HISTORY], int(params[P_D]), i, n_i, j, n_j)
-    return 0, u, e, c, y_m, y_e, y_c, p
+    state[OUT_U], state[OUT_E], state[OUT_C], state[OUT_Y_M] = u, e, c, y_m
+    state[OUT_Y_E], state[OUT_Y_C], state[OUT_P] = y_e, y_c, p
+    return 0, u
+
+
+@kernel
+def _bank_step(rules, inverse_rules, centres, params, state, fired, learning, tune, r, y):
+    """_channel_step for channel k = 0, 1, ... on row k of each stacked array; stops at the first failure.
+
+    Returns (-1, 0) if every channel stepped, else (k, x): channel k's input x
+    is not finite, channels 0..k-1 have stepped, the later ones are untouched
+    (as when the channels are stepped one by one).
+    """
+    for k in range(state.shape[0]):
+        failed, x = _channel_step(rules[k], inverse_rules[k], centres[k], params[k], state[k], fired[k],
+                                  learning[k], tune[k], r[k], y[k])
+        if failed:
+            return k, x
+    return -1, 0.0
 
 
 class LearningChannel:
@@ -388,7 +422,9 @@ class LearningChannel:
 
     The step is one kernel call (``_channel_step``) on one state array whose
     slices the parts hold, so the parts' methods and the step see the same
-    state. The parts' parameters are read once, at construction.
+    state. The parts' parameters are read once, at construction. The last
+    step's u, e, c, y_m, y_e, y_c, p are read from that array too (zero after
+    ``reset``).
     """
 
     def __init__(self, name: str, period_s: float, *, g_e: float, g_c: float, g_u: float,
@@ -437,14 +473,81 @@ class LearningChannel:
         self.modifier.reset()
         self.auto_tuner.reset()
         self._state[PREVIOUS] = 0.0
-        self.e = self.c = self.u = self.y_m = self.y_e = self.y_c = self.p = 0.0
+        self._state[list(OUTPUTS)] = 0.0
 
     def update(self, r: float, y: float) -> float:
         """Return u(k) for reference r(k) and measured output y(k)."""
-        failed, u, e, c, y_m, y_e, y_c, p = _channel_step(
+        failed, u = _channel_step(
             self.controller.centers, self.inverse_model.centers, self._centres, self._params, self._state,
-            self.modifier._fired, self.learning, self.auto_tuner.enabled, float(r), float(y))
+            self.modifier._fired, self._learning, self.auto_tuner._enabled, float(r), float(y))
         if failed:
             raise FuzzyError(f"input: must be finite, got {u!r}")
-        self.e, self.c, self.u, self.y_m, self.y_e, self.y_c, self.p = e, c, u, y_m, y_e, y_c, p
         return u
+
+    @property
+    def learning(self) -> bool:
+        """False freezes the rule base (no inverse model, no modification)."""
+        return self._learning
+
+    @learning.setter
+    def learning(self, on: bool) -> None:
+        self._learning = bool(on)  # a bool, as the step kernels take it
+
+    # The last step's values (read-only; ``update`` writes them in the state array).
+    u = property(lambda self: float(self._state[OUT_U]), doc="u(k), the plant input")
+    e = property(lambda self: float(self._state[OUT_E]), doc="e(k) = r - y (wrapped for yaw)")
+    c = property(lambda self: float(self._state[OUT_C]), doc="c(k) = (e(k) - e(k-1))/T")
+    y_m = property(lambda self: float(self._state[OUT_Y_M]), doc="y_m(k), the reference model's output")
+    y_e = property(lambda self: float(self._state[OUT_Y_E]), doc="y_e(k) = y_m - y")
+    y_c = property(lambda self: float(self._state[OUT_Y_C]), doc="y_c(k) = (y_e(k) - y_e(k-1))/T")
+    p = property(lambda self: float(self._state[OUT_P]), doc="p(k), the rule-base change applied")
+
+    def _move_storage(self, state: np.ndarray, centers: np.ndarray, fired: np.ndarray) -> None:
+        """Keep the state, rule base and fired-rule ring in the given arrays (views of a ChannelBank's).
+
+        Their contents are copied over and every part is pointed at its slice
+        of the new arrays, so the channel and its parts behave as before.
+        """
+        state[:], centers[:], fired[:] = self._state, self.controller.centers, self.modifier._fired
+        self._state = state
+        self.controller._gains = state[GAINS]
+        self.controller.centers = centers
+        self.reference_model._state = state[REFERENCE]
+        self.modifier._history = state[HISTORY]
+        self.modifier._fired = fired
+        self.auto_tuner._state = state[TUNER]
+
+
+class ChannelBank:
+    """Several learning channels stepped together by one kernel call (``_bank_step``).
+
+    Each channel's arrays become row k of stacked arrays (the channel keeps
+    views of its row, see ``LearningChannel._move_storage``), so one call
+    steps them all, in order, exactly as ``update`` on each would; and one
+    ``state.tolist()`` reads every channel's gains and last outputs. A channel
+    belongs to one bank: building a second bank on it moves its storage again.
+    """
+
+    def __init__(self, channels: Sequence[LearningChannel]):
+        self.channels = tuple(channels)
+        if len({c._centres.shape for c in self.channels}) != 1:
+            raise FmrlcError("channels: every channel's partition must have the same number of sets")
+        n, d_max = len(self.channels), max(c.modifier.d for c in self.channels)
+        self.state = np.zeros((n, STATE_SIZE))
+        self.rules = np.zeros((n, N_SETS, N_SETS))
+        fired = np.zeros((n, d_max, 4), dtype=np.int64)  # rows >= a channel's d stay unused
+        for k, channel in enumerate(self.channels):
+            channel._move_storage(self.state[k], self.rules[k], fired[k, :channel.modifier.d])
+        self._fired = fired
+        self._inverse_rules = np.stack([c.inverse_model.centers for c in self.channels])
+        self._centres = np.stack([c._centres for c in self.channels])
+        self._params = np.stack([c._params for c in self.channels])
+
+    def update(self, r: Tuple[float, ...], y: Tuple[float, ...]) -> None:
+        """Step channel k with reference r[k] and output y[k] (tuples of floats); the results are in ``state``."""
+        channels = self.channels
+        failed, x = _bank_step(self.rules, self._inverse_rules, self._centres, self._params, self.state,
+                               self._fired, tuple([c._learning for c in channels]),
+                               tuple([c.auto_tuner._enabled for c in channels]), r, y)
+        if failed >= 0:
+            raise FuzzyError(f"input: must be finite, got {x!r}")

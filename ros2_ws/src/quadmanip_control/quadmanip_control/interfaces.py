@@ -44,7 +44,7 @@ class Reference:
     snap: Vector
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(slots=True)  # slots: built every step, cheaper to create
 class ChannelStatus:
     """Diagnostics of one control channel (a field is NaN where a law has none)."""
 
@@ -57,7 +57,7 @@ class ChannelStatus:
     p: float = float("nan")  # FMRLC knowledge-base modification
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(slots=True)  # slots: built every step, cheaper to create
 class ControllerStatusData:
     """Per-channel diagnostics plus what the mixer had to do."""
 
@@ -68,7 +68,7 @@ class ControllerStatusData:
     achieved_wrench: Vector = (float("nan"),) * 4  # T Ta1 Ta2 Ta3 of the rotor speeds sent
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(slots=True)  # slots: built every step, cheaper to create
 class ControlOutput:
     rotor_speeds: Vector  # Omega_1..4, rad/s
     joint_torques: Vector  # T_m1, T_m2, N m
