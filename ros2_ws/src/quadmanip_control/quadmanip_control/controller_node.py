@@ -29,6 +29,7 @@ from rclpy.qos import QoSDurabilityPolicy, QoSProfile, QoSReliabilityPolicy
 
 from quadmanip_control.interfaces import Controller, ControlOutput, Measurement, Reference
 from quadmanip_control.node_runtime import PublishCounts, run_node
+from quadmanip_control.registry import warm_up
 from quadmanip_control.vehicle_model import load_nominal_vehicle
 
 STREAM_QOS = QoSProfile(depth=100, reliability=QoSReliabilityPolicy.RELIABLE,
@@ -108,6 +109,7 @@ class ControllerNode(Node):
             raise ValueError(f"parameter of the wrong type or value: {error}") from None
         self.published = PublishCounts()
         self.controller = factory(config or None, load_nominal_vehicle(vehicle_config or None), period_s)
+        warm_up(self.controller)
         self._setup(fault_seed, period_s)
 
     def declare_parameters_checked(self, law_name: str):

@@ -53,6 +53,10 @@ class SimulatorNode(Node):
         self.plant = Plant(load_plant_params(self.config.plant_config or None))
         self.plant.reset(self.config.initial_state)
         self.simulation = Simulation(self.plant, self.config.period_ns)
+        # One period of a throwaway plant loads the compiled kernels (numba, from their disk cache) now,
+        # not at the first step.
+        Simulation(Plant(self.plant.params), self.config.period_ns).advance((0.0,) * 4, (0.0, 0.0))
+        self.plant.observation()
         self.hover_speed = self.plant.hover_rotor_speed()
         self.held_command = ((0.0,) * 4, (0.0, 0.0))  # realtime zero-order hold: rotors, torques
         self.held_since_step = 0
