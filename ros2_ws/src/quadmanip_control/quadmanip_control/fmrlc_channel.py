@@ -20,7 +20,7 @@ from typing import Optional, Sequence, Tuple
 
 import numpy as np
 
-from quadmanip_control.fuzzy import FuzzyError, TriangularPartition, fuzzify
+from quadmanip_control.fuzzy import FuzzyError, TriangularPartition, fuzzify, weighted_rule_sums
 from quadmanip_control.jit import kernel
 
 N_SETS = 11  # sets per input universe (paper V.A)
@@ -53,27 +53,13 @@ class FmrlcError(ValueError):
 
 
 @kernel
-def _clipped_weight(mu):
-    """Area of a symmetric output triangle clipped at level mu, over its base width.
-
-    The area is w (mu - mu^2/2) (``fuzzy.clipped_triangle_area``); every output
-    set of one rule base has the same base w, so w cancels in the centre of
-    gravity and only this factor matters.
-    """
-    return mu - 0.5 * mu * mu
-
-
-@kernel
 def _sum_cog(table, i, n_i, mu_i0, mu_i1, j, n_j, mu_j0, mu_j1, scale):
-    """scale * Passino's COG of the fired rules: e-sets i (, i+1), c-sets j (, j+1), min premise."""
-    num = den = 0.0
-    for a in range(n_i):
-        mu_e = mu_i0 if a == 0 else mu_i1
-        for b in range(n_j):
-            mu_c = mu_j0 if b == 0 else mu_j1
-            w = _clipped_weight(mu_e if mu_e < mu_c else mu_c)
-            num += table[i + a, j + b] * w
-            den += w
+    """scale * Passino's COG of the fired rules: e-sets i (, i+1), c-sets j (, j+1), min premise.
+
+    Each rule weighs by its clipped output triangle's area; every output set of
+    one rule base has the same base, so it cancels (``fuzzy.weighted_rule_sums``).
+    """
+    num, den = weighted_rule_sums(table, i, n_i, mu_i0, mu_i1, j, n_j, mu_j0, mu_j1, True)
     return scale * num / den
 
 

@@ -315,17 +315,30 @@ def _infer(table, e_centres, e_uniform, e_inv_step, c_centres, c_uniform, c_inv_
         if k == 1:
             return centres[0]
         return _cog_union_equal_width(centres, levels, k, h)
+    num, den = weighted_rule_sums(table, i, n_e, mu_e0, mu_e1, j, n_c, mu_c0, mu_c1, mode == 2)
+    return num / den
+
+
+@kernel
+def weighted_rule_sums(table, i, n_i, mu_i0, mu_i1, j, n_j, mu_j0, mu_j1, by_area):
+    """(sum b w, sum w) over the fired rules: e-sets i (, i+1), c-sets j (, j+1), min premise.
+
+    ``table[i, j]`` is the output centre b of rule (i, j). The weight w is the
+    firing level mu (centre average) or, with ``by_area``, the clipped
+    triangle's area over its base w (mu - mu^2/2, ``clipped_triangle_area``;
+    the common base cancels): the sum-COG of Passino that FMRLC uses too.
+    The caller divides, so it chooses the rounding (e.g. scale * num / den).
+    """
     num = den = 0.0
-    for a in range(n_e):
-        mu_e = mu_e0 if a == 0 else mu_e1
-        for b in range(n_c):
-            mu_c = mu_c0 if b == 0 else mu_c1
+    for a in range(n_i):
+        mu_e = mu_i0 if a == 0 else mu_i1
+        for b in range(n_j):
+            mu_c = mu_j0 if b == 0 else mu_j1
             level = mu_e if mu_e < mu_c else mu_c
-            # sum_cog weights by the clipped area w*(mu - mu^2/2); the common factor w cancels.
-            weight = level if mode == 1 else level - 0.5 * level * level
+            weight = level - 0.5 * level * level if by_area else level
             num += table[i + a, j + b] * weight
             den += weight
-    return num / den
+    return num, den
 
 
 class MamdaniPD:
