@@ -126,23 +126,19 @@ class Mixer:
                 if not math.isfinite(value):
                     raise MixerError(f"{name}: must be finite, got {value!r}")
         lo, hi = self._lo, self._hi
-        # Plain floats on the feasible path (the common case): G^-1 as in _parts, rotor by rotor.
-        t = thrust / (4.0 * self.b)
-        a = ta1 / (2.0 * self.d * self.b)
-        p = ta2 / (2.0 * self.d * self.b)
-        y = ta3 / (4.0 * self.k_d)
-        u1, u2, u3, u4 = t - p - y, t - a + y, t + p - y, t + a + y
+        t, rp, yaw = self._parts(thrust, ta1, ta2, ta3)
+        # The feasible case (the common one) in plain floats, rotor by rotor.
+        u1, u2, u3, u4 = t[0] + rp[0] + yaw[0], t[1] + rp[1] + yaw[1], t[2] + rp[2] + yaw[2], t[3] + rp[3] + yaw[3]
         if lo <= u1 <= hi and lo <= u2 <= hi and lo <= u3 <= hi and lo <= u4 <= hi:
             # "else lo" as max(lo, u) does: a -0.0 on a bound of 0 comes back +0.0
             speeds = (math.sqrt(u1 if u1 > lo else lo), math.sqrt(u2 if u2 > lo else lo),
                       math.sqrt(u3 if u3 > lo else lo), math.sqrt(u4 if u4 > lo else lo))
             return MixerResult(speeds, False, "", self.wrench_from_speeds(speeds))
-        return self._saturated(thrust, ta1, ta2, ta3)
+        return self._saturated(t, rp, yaw)
 
-    def _saturated(self, thrust: float, ta1: float, ta2: float, ta3: float) -> MixerResult:
-        """The declared strategy for an infeasible request (module docstring)."""
+    def _saturated(self, t, rp, yaw) -> MixerResult:
+        """The declared strategy for an infeasible request (module docstring), on the parts of G^-1."""
         lo, hi = self._lo, self._hi
-        t, rp, yaw = self._parts(thrust, ta1, ta2, ta3)
         action, yaw_scale, rp_scale = "", 1.0, 1.0
         base = [t[j] + rp[j] for j in range(4)]
         if min(base) >= lo and max(base) <= hi:
