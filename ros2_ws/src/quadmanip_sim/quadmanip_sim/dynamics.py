@@ -702,11 +702,6 @@ class QuadManipulatorDynamics:
         c = np.array(k.mc) / self.total_mass
         return np.array(k.R) @ (h_o - np.cross(c, p_b))
 
-    def gripper_position(self, q: Sequence[float]) -> Tuple[float, float, float]:
-        """World position (m) of the gripper point (0, 0, -L2) of frame 2."""
-        x = np.concatenate((np.asarray(q, dtype=float), np.zeros(8)))
-        return gripper_position(self.body, x, rotation_matrix(float(x[3]), float(x[4]), float(x[5])))
-
     def body_positions(self, q: Sequence[float]) -> dict:
         """World positions (m) of the body centre, joint 1, joint 2 and the gripper."""
         _, _, _, phi, theta, psi, t1, t2 = q
