@@ -5,11 +5,19 @@ localhost-only discovery), an rclpy context in that domain, and helpers to
 create nodes, spin, and start installed node executables the way
 ``ros2 run`` resolves them. Everything it started is torn down afterwards;
 the logs of started processes are printed when the test failed.
+
+``run_script`` runs a Python snippet in a fresh interpreter with the
+numba kernels compiled or not (``QUADMANIP_JIT`` is read at import) and
+returns the JSON it printed.
 """
 
 from __future__ import annotations
 
 import contextlib
+import json
+import os
+import subprocess
+import sys
 import time
 from typing import Callable, List
 
@@ -112,3 +120,16 @@ def ros(request, monkeypatch):
             if failed and graph.processes:
                 print(graph._process_report())
             graph.close()
+
+
+@pytest.fixture
+def run_script():
+    """run(script, jit) -> the JSON the snippet printed, run with QUADMANIP_JIT=jit ("1" or "0")."""
+
+    def run(script: str, jit: str):
+        done = subprocess.run([sys.executable, "-c", script], env=dict(os.environ, QUADMANIP_JIT=jit),
+                              capture_output=True, text=True, timeout=300)
+        assert done.returncode == 0, done.stderr
+        return json.loads(done.stdout)
+
+    return run

@@ -3,10 +3,6 @@ same code computes in the interpreter, over steps that reach the tilt clamp, the
 psi wrap-around, joint-torque limits and mixer saturation. QUADMANIP_JIT is read at import, so
 each mode runs in a subprocess."""
 
-import json
-import os
-import subprocess
-import sys
 import textwrap
 
 from quadmanip_control.fbl import load_fbl_gains
@@ -43,15 +39,8 @@ STEPS = textwrap.dedent("""
 """)
 
 
-def run(jit: str) -> dict:
-    env = dict(os.environ, QUADMANIP_JIT=jit)
-    done = subprocess.run([sys.executable, "-c", STEPS], env=env, capture_output=True, text=True, timeout=300)
-    assert done.returncode == 0, done.stderr
-    return json.loads(done.stdout)
-
-
-def test_compiled_fbl_equals_interpreted_bit_for_bit():
-    compiled, interpreted = run("1"), run("0")
+def test_compiled_fbl_equals_interpreted_bit_for_bit(run_script):
+    compiled, interpreted = run_script(STEPS, "1"), run_script(STEPS, "0")
     assert compiled["compiled"] and not interpreted["compiled"]
     rows = compiled["rows"]
     assert len(rows) == 120

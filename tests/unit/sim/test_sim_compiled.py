@@ -5,10 +5,6 @@ Python compiled without fastmath, so compiling must not change a single bit.
 QUADMANIP_JIT is read at import, so the interpreted run is a subprocess.
 """
 
-import json
-import os
-import subprocess
-import sys
 import textwrap
 
 FLIGHT = textwrap.dedent("""
@@ -35,15 +31,8 @@ FLIGHT = textwrap.dedent("""
 """)
 
 
-def fly(jit: str) -> dict:
-    env = dict(os.environ, QUADMANIP_JIT=jit)
-    done = subprocess.run([sys.executable, "-c", FLIGHT], env=env, capture_output=True, text=True, timeout=300)
-    assert done.returncode == 0, done.stderr
-    return json.loads(done.stdout)
-
-
-def test_compiled_plant_equals_interpreted_bit_for_bit():
-    compiled, interpreted = fly("1"), fly("0")
+def test_compiled_plant_equals_interpreted_bit_for_bit(run_script):
+    compiled, interpreted = run_script(FLIGHT, "1"), run_script(FLIGHT, "0")
     assert compiled["compiled"] and not interpreted["compiled"]
     assert len(compiled["rows"]) == 25
     assert compiled["rows"] == interpreted["rows"]  # floats through JSON repr: exact
