@@ -196,6 +196,9 @@ SIMULATOR_CASES = {
     "command-negative-rotor-2": (lambda: _command(0, rotors=(230.0, 230.0, -0.5, 230.0)),
                                  "rotor_speeds[2]: must be >= 0 rad/s"),
     "command-future-step": (lambda: _command(1000), "step: 1000 is from the future"),
+    # the simulator decodes the CDR bytes itself (quadmanip_msgs.cdr): bytes that are no ActuatorCommand
+    "command-undecodable-bytes": (lambda: b"\x00\x01\x00\x00" + bytes(12),
+                                  "rejected a command: quadmanip_msgs/ActuatorCommand: 16 bytes do not decode"),
     "event-unknown-code": (lambda: _event(code=0), "event: unknown code 0"),
     "event-negative-mass": (lambda: _event(mass=-2.0), "mass: must be > 0 kg on PICK, got -2.0"),
     "event-zero-mass": (lambda: _event(mass=0.0), "mass: must be > 0 kg on PICK, got 0.0"),
@@ -307,6 +310,20 @@ def test_controller_refuses_non_finite_inputs_naming_the_field(controller, case)
         assert step not in commands, "the controller answered a state it should have ignored"
 
 
+def test_controller_ignores_bytes_that_are_neither_state_nor_setpoint(controller):
+    """The controller decodes the CDR itself (quadmanip_msgs.cdr): undecodable bytes are named and dropped."""
+    ros, process, commands, state_pub, setpoint_pub = controller
+    state_pub.publish(b"\x00\x01\x00\x00" + bytes(28))
+    setpoint_pub.publish(b"\x00\x07\x00\x00" + bytes(300))
+    for fragment in ("ignored a state: quadmanip_msgs/State: 32 bytes do not decode",
+                     "ignored a setpoint: quadmanip_msgs/Setpoint: not a CDR encapsulation (first bytes 00070000)"):
+        ros.spin_until(lambda: fragment in process.log_text(400), timeout_s=10.0, what=f"'{fragment}' in the log")
+    state_pub.publish(_state(60))
+    setpoint_pub.publish(_setpoint(60))
+    ros.spin_until(lambda: 60 in commands, timeout_s=10.0, what="the command for a good step after the bytes")
+    assert process.alive(), process.log_text()
+
+
 def test_trajectory_reads_only_stamp_and_step_of_a_state_with_nan_fields(ros, tmp_path):
     """The trajectory node uses a state's stamp and step only (integers): NaN fields cannot reach it."""
     from quadmanip_msgs.msg import Setpoint, State
@@ -317,6 +334,9 @@ def test_trajectory_reads_only_stamp_and_step_of_a_state_with_nan_fields(ros, tm
     state_pub = node.create_publisher(State, "state", STREAM)
     process = ros.start("quadmanip_control", "trajectory", parameters={"scenario": "hover"}, log_dir=str(tmp_path))
     ros.spin_until(lambda: state_pub.get_subscription_count() > 0, timeout_s=30.0, what="trajectory subscription")
+    state_pub.publish(b"\x00\x01\x00\x00" + bytes(8))  # no State: named in the log and dropped
+    fragment = "ignored a state: quadmanip_msgs/State: 12 bytes do not decode"
+    ros.spin_until(lambda: fragment in process.log_text(100), timeout_s=10.0, what=f"'{fragment}' in the log")
     state_pub.publish(_state(5, position=(math.nan,) * 3, velocity=(math.inf,) * 3))
     ros.spin_until(lambda: 5 in setpoints, timeout_s=10.0, what="the setpoint for step 5")
     for field in ("position", "velocity", "acceleration", "jerk", "snap"):

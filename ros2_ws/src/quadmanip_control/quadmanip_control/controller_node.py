@@ -31,6 +31,7 @@ from quadmanip_control.interfaces import Controller, ControlOutput, Measurement,
 from quadmanip_control.node_runtime import PublishCounts, run_node
 from quadmanip_control.registry import warm_up
 from quadmanip_control.vehicle_model import load_nominal_vehicle
+from quadmanip_control.wire import COMMAND, CONTROLLER_STATUS, SETPOINT, STATE, CdrError
 
 STREAM_QOS = QoSProfile(depth=100, reliability=QoSReliabilityPolicy.RELIABLE,
                         durability=QoSDurabilityPolicy.VOLATILE)
@@ -47,13 +48,12 @@ def time_of(stamp) -> float:
     return (stamp.sec * 1_000_000_000 + stamp.nanosec) / 1e9
 
 
-def measurement_from_state(msg: State) -> Measurement:
-    # tolist(): the laws then compute with Python floats, as in process; iterating the message's numpy
-    # arrays would hand them numpy scalars, whose arithmetic costs a DFLC or FMRLC update ~20-30 us more.
-    return Measurement(t=time_of(msg.header.stamp), **{f: tuple(getattr(msg, f).tolist()) for f in _MEASURED_FIELDS})
+def measurement_from_state(msg) -> Measurement:
+    """A decoded State (wire.STATE): its arrays are tuples of Python floats, as the laws get them in process."""
+    return Measurement(t=time_of(msg.header.stamp), **{f: getattr(msg, f) for f in _MEASURED_FIELDS})
 
 
-def state_problem(msg: State) -> Optional[str]:
+def state_problem(msg) -> Optional[str]:
     for field in _MEASURED_FIELDS:
         values = getattr(msg, field)
         if not all(math.isfinite(v) for v in values):
@@ -61,11 +61,12 @@ def state_problem(msg: State) -> Optional[str]:
     return None
 
 
-def reference_from_setpoint(msg: Setpoint) -> Reference:
-    return Reference(**{f: tuple(getattr(msg, f).tolist()) for f in _SETPOINT_FIELDS})  # floats, as above
+def reference_from_setpoint(msg) -> Reference:
+    """A decoded Setpoint (wire.SETPOINT)."""
+    return Reference(**{f: getattr(msg, f) for f in _SETPOINT_FIELDS})
 
 
-def setpoint_problem(msg: Setpoint) -> Optional[str]:
+def setpoint_problem(msg) -> Optional[str]:
     for field in _SETPOINT_FIELDS:
         values = getattr(msg, field)
         if len(values) != 6 or not all(math.isfinite(v) for v in values):
@@ -80,24 +81,25 @@ def hold_reference(measurement: Measurement) -> Reference:
     return Reference(position, zeros, zeros, zeros, zeros)
 
 
-def status_message(header, step: int, controller: str, output: ControlOutput) -> ControllerStatus:
+def command_value(header, step: int, controller: str, output: ControlOutput):
+    """The ActuatorCommand answering ``step``, as a wire.COMMAND value."""
+    return COMMAND.value_type(header=header, step=step, rotor_speeds=tuple(map(float, output.rotor_speeds)),
+                              joint_torques=tuple(map(float, output.joint_torques)), controller=controller)
+
+
+def status_value(header, step: int, controller: str, output: ControlOutput):
+    """The ControllerStatus of an update, as a wire.CONTROLLER_STATUS value."""
     status = output.status
-    msg = ControllerStatus(header=header, step=step, controller=controller)
-    names = list(status.channels)
-    msg.channels = names
-    channels = [status.channels[name] for name in names]
-    msg.error = [c.error for c in channels]
-    msg.output = [c.output for c in channels]
-    msg.g_e = [c.g_e for c in channels]
-    msg.g_c = [c.g_c for c in channels]
-    msg.reference_model_output = [c.reference_model_output for c in channels]
-    msg.y_e = [c.y_e for c in channels]
-    msg.p = [c.p for c in channels]
-    msg.requested_wrench = [float(v) for v in status.requested_wrench]
-    msg.achieved_wrench = [float(v) for v in status.achieved_wrench]
-    msg.mixer_saturated = bool(status.mixer_saturated)
-    msg.mixer_action = status.mixer_action
-    return msg
+    channels = list(status.channels.values())
+    return CONTROLLER_STATUS.value_type(
+        header=header, step=step, controller=controller, channels=tuple(status.channels),
+        error=tuple(c.error for c in channels), output=tuple(c.output for c in channels),
+        g_e=tuple(c.g_e for c in channels), g_c=tuple(c.g_c for c in channels),
+        reference_model_output=tuple(c.reference_model_output for c in channels),
+        y_e=tuple(c.y_e for c in channels), p=tuple(c.p for c in channels),
+        requested_wrench=tuple(map(float, status.requested_wrench)),
+        achieved_wrench=tuple(map(float, status.achieved_wrench)),
+        mixer_saturated=bool(status.mixer_saturated), mixer_action=status.mixer_action)
 
 
 class ControllerNode(Node):
@@ -147,24 +149,25 @@ class ControllerNode(Node):
         return config, vehicle_config, period_s, fault_seed
 
     def _setup(self, fault_seed: int, period_s: float) -> None:
-        self.states: Dict[int, State] = {}
-        self.setpoints: Dict[int, Setpoint] = {}
+        self.states: Dict[int, tuple] = {}  # decoded State values by step
+        self.setpoints: Dict[int, tuple] = {}  # decoded Setpoint values by step
         self.last_answered: Optional[int] = None
-        self.last_command: Optional[ActuatorCommand] = None
+        self.last_command: Optional[tuple] = None  # the COMMAND value last sent
         self.held_reference: Optional[Reference] = None
         self.steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.state_arrival: Dict[int, int] = {}
         self.command_pub = self.create_publisher(ActuatorCommand, "command", STREAM_QOS)
         self.status_pub = self.create_publisher(ControllerStatus, "controller_status", STREAM_QOS)
-        self.create_subscription(State, "state", self.on_state, STREAM_QOS)
-        self.create_subscription(Setpoint, "setpoint", self.on_setpoint, STREAM_QOS)
+        # raw: the callbacks get CDR bytes and decode them with wire's codecs (no rclpy message objects)
+        self.create_subscription(State, "state", self.on_state_bytes, STREAM_QOS, raw=True)
+        self.create_subscription(Setpoint, "setpoint", self.on_setpoint_bytes, STREAM_QOS, raw=True)
         self.create_timer(0.05, self.check_setpoint_timeout, clock=self.steady)
         if self.fault_drop_probability > 0.0 or self.fault_command_delay_s > 0.0:
             self.get_logger().warning(f"FAULT INJECTION (test only): drop probability {self.fault_drop_probability}"
                                       f" (seed {fault_seed}), command delay {self.fault_command_delay_s} s")
         self.get_logger().info(f"{self.controller.name} controller up, period {period_s} s")
 
-    def send_command(self, command: ActuatorCommand) -> bool:
+    def send_command(self, command) -> bool:
         """Publish a command, unless a test-only fault drops or delays it; False when dropped."""
         if self.fault_drop_probability > 0.0 and self.fault_rng.random() < self.fault_drop_probability:
             self.dropped_steps += 1
@@ -175,10 +178,26 @@ class ControllerNode(Node):
             # blocking on purpose: the node answers nothing else meanwhile, so commands reach the simulator
             # S late and at most 1/S per wall second (what a stalled or overloaded controller looks like)
             time.sleep(self.fault_command_delay_s)
-        self.published.publish(self.command_pub, command)
+        self.published.publish(self.command_pub, COMMAND.encode(command))
         return True
 
-    def on_state(self, msg: State) -> None:
+    def on_state_bytes(self, data: bytes) -> None:
+        try:
+            msg = STATE.decode(data)
+        except CdrError as error:
+            self.get_logger().warning(f"ignored a state: {error}", throttle_duration_sec=WARN_THROTTLE_S)
+            return
+        self.on_state(msg)
+
+    def on_setpoint_bytes(self, data: bytes) -> None:
+        try:
+            msg = SETPOINT.decode(data)
+        except CdrError as error:
+            self.get_logger().warning(f"ignored a setpoint: {error}", throttle_duration_sec=WARN_THROTTLE_S)
+            return
+        self.on_setpoint(msg)
+
+    def on_state(self, msg) -> None:
         if self.last_answered is not None and msg.step == 0 and self.last_answered > 0:
             self.get_logger().info("simulator restarted at step 0: controller reset")
             self.controller.reset()
@@ -195,7 +214,7 @@ class ControllerNode(Node):
         self.state_arrival[msg.step] = self.steady.now().nanoseconds
         self.answer(msg.step)
 
-    def on_setpoint(self, msg: Setpoint) -> None:
+    def on_setpoint(self, msg) -> None:
         problem = setpoint_problem(msg)
         if problem:
             self.get_logger().warning(f"invalid setpoint for step {msg.step}, holding the last valid one: "
@@ -231,11 +250,10 @@ class ControllerNode(Node):
         elif self.held_reference is None:
             self.held_reference = hold_reference(measurement)
         output = self.controller.update(measurement, self.held_reference)
-        command = ActuatorCommand(header=state.header, step=step, controller=self.controller.name)
-        command.rotor_speeds = [float(v) for v in output.rotor_speeds]
-        command.joint_torques = [float(v) for v in output.joint_torques]
+        command = command_value(state.header, step, self.controller.name, output)
         sent = self.send_command(command)
-        self.published.publish(self.status_pub, status_message(state.header, step, self.controller.name, output))
+        self.published.publish(self.status_pub, CONTROLLER_STATUS.encode(
+            status_value(state.header, step, self.controller.name, output)))
         self.last_answered, self.last_command = step, (command if sent else None)
         for buffer in (self.states, self.setpoints, self.state_arrival):
             for old in [k for k in buffer if k <= step]:

@@ -30,6 +30,7 @@ from rclpy.qos import QoSDurabilityPolicy, QoSProfile, QoSReliabilityPolicy
 
 from quadmanip_control.node_runtime import PublishCounts, run_node
 from quadmanip_control.scenario import PICK, load_scenario
+from quadmanip_control.wire import SCENARIO_STATUS, SETPOINT, STATE, CdrError, Header, stamp_from_ns
 
 STREAM_QOS = QoSProfile(depth=100, reliability=QoSReliabilityPolicy.RELIABLE,
                         durability=QoSDurabilityPolicy.VOLATILE)
@@ -41,7 +42,7 @@ LATCHED_STATUS_QOS = QoSProfile(depth=1, reliability=QoSReliabilityPolicy.RELIAB
 
 def payload_event_message(event, stamp, step: int) -> PayloadEvent:
     msg = PayloadEvent()
-    msg.header.stamp = stamp
+    msg.header.stamp = Time(sec=stamp.sec, nanosec=stamp.nanosec)
     msg.header.frame_id = "link2"
     msg.step = step
     msg.time = event.time_s
@@ -81,7 +82,8 @@ class TrajectoryNode(Node):
         self.setpoint_pub = self.create_publisher(Setpoint, "setpoint", STREAM_QOS)
         self.event_pub = self.create_publisher(PayloadEvent, "payload_event", LATCHED_EVENTS_QOS)
         self.status_pub = self.create_publisher(ScenarioStatus, "scenario_status", LATCHED_STATUS_QOS)
-        self.create_subscription(State, "state", self.on_state, STREAM_QOS)
+        # raw: CDR bytes, decoded with wire.STATE (no rclpy message object per step)
+        self.create_subscription(State, "state", self.on_state_bytes, STREAM_QOS, raw=True)
         self.publish_due_events(t=0.0, stamp=Time(), step=0)
         self.get_logger().info(f"scenario '{self.scenario.name}' ({self.scenario.source}): "
                                f"{self.scenario.duration_s} s, {len(self.scenario.events)} payload event(s)")
@@ -92,7 +94,16 @@ class TrajectoryNode(Node):
             self.published.publish(self.event_pub, payload_event_message(event, stamp, step))
             self.get_logger().info(f"published {event.kind} for t = {event.time_s} s")
 
-    def on_state(self, state: State) -> None:
+    def on_state_bytes(self, data: bytes) -> None:
+        try:
+            state = STATE.decode(data)
+        except CdrError as error:
+            self.get_logger().warning(f"ignored a state: {error}", throttle_duration_sec=1.0)
+            return
+        self.on_state(state)
+
+    def on_state(self, state) -> None:
+        """``state``: a decoded State (wire.STATE)."""
         time_ns = state.header.stamp.sec * 1_000_000_000 + state.header.stamp.nanosec
         t = time_ns / 1e9
         if state.step > 0 and self.look_ahead is not False:  # step 0 fits any period: decide on the next
@@ -112,20 +123,16 @@ class TrajectoryNode(Node):
         complete = t >= self.scenario.duration_s
         if complete != self.complete or state.step == 0:
             self.complete = complete
-            self.published.publish(self.status_pub, ScenarioStatus(
+            self.published.publish(self.status_pub, SCENARIO_STATUS.encode(SCENARIO_STATUS.value_type(
                 header=state.header, step=state.step, scenario=self.scenario.name,
-                duration=self.scenario.duration_s, complete=complete))
+                duration=self.scenario.duration_s, complete=complete)))
 
     def publish_setpoint(self, step: int, time_ns: int, frame_id: str) -> None:
         """The setpoint of ``step``, sampled at t = time_ns / 1e9 (the state's time rule)."""
         reference = self.scenario.reference(time_ns / 1e9)
-        msg = Setpoint()
-        msg.header.stamp = Time(sec=time_ns // 1_000_000_000, nanosec=time_ns % 1_000_000_000)
-        msg.header.frame_id = frame_id
-        msg.step = step
-        msg.position, msg.velocity, msg.acceleration = reference.position, reference.velocity, reference.acceleration
-        msg.jerk, msg.snap = reference.jerk, reference.snap
-        self.published.publish(self.setpoint_pub, msg)
+        self.published.publish(self.setpoint_pub, SETPOINT.encode(SETPOINT.value_type(
+            Header(stamp_from_ns(time_ns), frame_id), step, reference.position, reference.velocity,
+            reference.acceleration, reference.jerk, reference.snap)))
 
 
 def main() -> None:

@@ -34,7 +34,7 @@ from quadmanip_sim.payload import Payload, PayloadError
 from quadmanip_sim.plant import Plant, PlantDivergedError
 from quadmanip_sim.node_runtime import PublishCounts, run_node
 from quadmanip_sim.simulation import ScheduledPayloadEvent, Simulation, SimulationError, due_step, vehicle_lost
-from quadmanip_sim.state_messages import clock_message, joint_state_message, odometry_message, state_message
+from quadmanip_sim.state_messages import COMMAND, CdrError, clock_bytes, joint_state_message, odometry_message, state_bytes
 
 STREAM_QOS = QoSProfile(depth=100, reliability=QoSReliabilityPolicy.RELIABLE,
                         history=QoSHistoryPolicy.KEEP_LAST, durability=QoSDurabilityPolicy.VOLATILE)
@@ -74,7 +74,8 @@ class SimulatorNode(Node):
         self.state_pub = self.create_publisher(State, "state", STREAM_QOS)
         self.odom_pub = self.create_publisher(Odometry, "odom", STREAM_QOS)
         self.joint_pub = self.create_publisher(JointState, "joint_states", STREAM_QOS)
-        self.create_subscription(ActuatorCommand, "command", self.on_command, STREAM_QOS)
+        # raw: CDR bytes, decoded with state_messages.COMMAND (no rclpy message object per step)
+        self.create_subscription(ActuatorCommand, "command", self.on_command_bytes, STREAM_QOS, raw=True)
         self.create_subscription(PayloadEvent, "payload_event", self.on_payload_event, EVENT_QOS)
         self.create_service(Trigger, "~/reset", self.on_reset)
 
@@ -95,8 +96,8 @@ class SimulatorNode(Node):
         step, time_ns, observation = self.simulation.observe()
         # State first: it is what the controller waits for (the lockstep critical path); the rest is
         # published while the controller computes.
-        self.published.publish(self.state_pub, state_message(step, time_ns, observation))
-        self.published.publish(self.clock_pub, clock_message(time_ns))
+        self.published.publish(self.state_pub, state_bytes(step, time_ns, observation))
+        self.published.publish(self.clock_pub, clock_bytes(time_ns))
         if step % self.config.odometry_every_steps == 0:
             self.published.publish(self.odom_pub, odometry_message(time_ns, observation))
             self.published.publish(self.joint_pub, joint_state_message(time_ns, observation))
@@ -133,7 +134,7 @@ class SimulatorNode(Node):
         if waited < self.config.lockstep_resend_s:
             return  # the answer is merely in flight
         step, time_ns, observation = self.simulation.observe()
-        self.published.publish(self.state_pub, state_message(step, time_ns, observation))
+        self.published.publish(self.state_pub, state_bytes(step, time_ns, observation))
         if waited >= self.config.lockstep_timeout_s:
             publishers = self.count_publishers("command")
             self.get_logger().error(
@@ -146,7 +147,16 @@ class SimulatorNode(Node):
                 raise SystemExit(EXIT_LOCKSTEP_TIMEOUT)
 
     # --- inputs -------------------------------------------------------------------------
-    def on_command(self, msg: ActuatorCommand) -> None:
+    def on_command_bytes(self, data: bytes) -> None:
+        try:
+            msg = COMMAND.decode(data)
+        except CdrError as error:
+            self.warn("rejected a command", str(error))
+            return
+        self.on_command(msg)
+
+    def on_command(self, msg) -> None:
+        """``msg``: a decoded ActuatorCommand (its arrays are tuples)."""
         if self.lost:
             return
         expected = self.simulation.step if self.config.mode == "lockstep" else None
@@ -157,11 +167,11 @@ class SimulatorNode(Node):
             self.warn(f"rejected command from '{msg.controller}'", problem)
             return
         if self.config.mode == "lockstep":
-            self.advance(tuple(msg.rotor_speeds), tuple(msg.joint_torques))
+            self.advance(msg.rotor_speeds, msg.joint_torques)
             if not self.lost:
                 self.publish_state()
         else:
-            self.held_command = (tuple(msg.rotor_speeds), tuple(msg.joint_torques))
+            self.held_command = (msg.rotor_speeds, msg.joint_torques)
             self.held_since_step = self.simulation.step
             if self.failsafe_active:
                 self.failsafe_active = False

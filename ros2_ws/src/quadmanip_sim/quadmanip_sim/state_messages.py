@@ -1,6 +1,10 @@
-"""Observation -> ROS messages (State, Odometry, JointState, Clock).
+"""Observation -> ROS messages (State, Odometry, JointState, Clock), and the wire codecs of the per-step streams.
 
-Node-side helpers: they build messages but import no rclpy.
+Node-side helpers: they build messages but import no rclpy. State, Clock and
+ActuatorCommand go over the wire every step, so the simulator node encodes
+and decodes them with :class:`quadmanip_msgs.cdr.MessageCodec` (bytes, no
+rclpy message objects; docs/BENCHMARKS.md, "Third pass"); the rosidl
+messages built here serve the other topics and callers outside the node.
 """
 
 from __future__ import annotations
@@ -9,13 +13,21 @@ import math
 
 from builtin_interfaces.msg import Time
 from nav_msgs.msg import Odometry
-from quadmanip_msgs.msg import State
+from quadmanip_msgs.cdr import CdrError, MessageCodec  # noqa: F401 (CdrError: what decode raises)
+from quadmanip_msgs.msg import ActuatorCommand, State
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 
 WORLD_FRAME = "world"
 BODY_FRAME = "base_link"
 JOINT_NAMES = ("joint1", "joint2")
+
+STATE = MessageCodec(State)
+CLOCK = MessageCodec(Clock)
+COMMAND = MessageCodec(ActuatorCommand)
+_Header = type(STATE.default.header)
+_Time = type(STATE.default.header.stamp)
+_OBSERVED_FIELDS = STATE.value_type._fields[2:]  # after header and step: the Observation's fields, in order
 
 
 def stamp_from_ns(time_ns: int) -> Time:
@@ -28,6 +40,17 @@ def ns_from_stamp(stamp) -> int:
 
 def clock_message(time_ns: int) -> Clock:
     return Clock(clock=stamp_from_ns(time_ns))
+
+
+def state_bytes(step: int, time_ns: int, observation) -> bytes:
+    """State k on the wire (the same CDR as state_message's)."""
+    stamp = _Time(time_ns // 1_000_000_000, time_ns % 1_000_000_000)
+    return STATE.encode(STATE.value_type(_Header(stamp, WORLD_FRAME), step,
+                                         *[getattr(observation, name) for name in _OBSERVED_FIELDS]))
+
+
+def clock_bytes(time_ns: int) -> bytes:
+    return CLOCK.encode(CLOCK.value_type(_Time(time_ns // 1_000_000_000, time_ns % 1_000_000_000)))
 
 
 def state_message(step: int, time_ns: int, observation) -> State:
