@@ -29,6 +29,9 @@ def test_quick_bench_report_has_the_contract_keys(tmp_path):
     assert 0 < rtt["median"] <= rtt["p99"]
     assert rtt["round_trips"] == QUICK.round_trips
     assert rtt["message_bytes"] > 200  # a full State, not an empty message
+    objects = rtt["message_objects"]  # the same ping-pong through rclpy message objects, for comparison
+    assert 0 < objects["median"] <= objects["p99"] and objects["message_bytes"] == rtt["message_bytes"]
+    assert "bytes" in rtt["message_path"] and "objects" in objects["message_path"]
     for key in ("lockstep_rtf", "lockstep_ratio_to_bound", "in_process_rtf", "in_process_us_per_step"):
         assert set(report[key]) == set(QUICK.controllers), key
         assert all(value > 0 and math.isfinite(value) for value in report[key].values()), (key, report[key])

@@ -5,8 +5,11 @@ The report (printed, and as JSON) has exactly these top-level keys:
 - ``dds_round_trip_us``: median and p99 of a ping-pong between this process
   and :mod:`quadmanip_bringup.bench_pong`, both rclpy, the streams' reliable
   QoS, a full ``quadmanip_msgs/State`` (built from a real observation) each
-  way, timed after a warm-up. It bounds lockstep: every step needs at least
-  one such round trip (state out, command back).
+  way, timed after a warm-up. Both ends pass CDR bytes and spin the nodes'
+  executor, as the graph's per-step streams do: it is the transport's floor,
+  and it bounds lockstep, since every step needs at least one such round trip
+  (state out, command back). ``message_objects`` holds the same ping-pong
+  with rclpy message objects at both ends (the first two passes' bound).
 - ``lockstep_rtf``: sim s per wall s of a lockstep graph run of ``payload``
   per controller. Wall time runs from the first ``/clock`` after t = 0 (the
   first command has been applied, so process start-up and discovery are
@@ -133,27 +136,43 @@ def sample_state_message():
     return state_message(0, 0, plant.observation())
 
 
-def dds_round_trip(warmup: int, round_trips: int, domain_id: int, timeout_s: float = 30.0) -> Dict[str, float]:
-    """Ping-pong State messages with a bench_pong process; median and p99 round trip, µs."""
+def dds_round_trip(warmup: int, round_trips: int, domain_id: int, message_objects: bool = False,
+                   timeout_s: float = 30.0) -> Dict[str, float]:
+    """Ping-pong State messages with a bench_pong process; median and p99 round trip, µs.
+
+    By default both ends pass CDR bytes (``raw=True`` subscriptions, bytes published) and spin the nodes'
+    executor: the transport floor of the path the graph's per-step streams take, and the lockstep bound.
+    ``message_objects``: both ends hand rclpy State objects, this end spinning a SingleThreadedExecutor
+    (what the first two passes measured, kept for comparison).
+    """
     import numpy as np
     import rclpy
     from quadmanip_msgs.msg import State
+    from rclpy.serialization import serialize_message
 
-    from quadmanip_bringup.bench_pong import PING_TOPIC, PONG_TOPIC
+    from quadmanip_bringup.bench_pong import MESSAGE_OBJECTS_FLAG, PING_TOPIC, PONG_TOPIC
     from quadmanip_control.controller_node import STREAM_QOS
+    from quadmanip_control.node_runtime import make_executor
+    from quadmanip_control.wire import STATE
 
-    pong = subprocess.Popen([sys.executable, "-m", "quadmanip_bringup.bench_pong"], env=ros_environment(domain_id),
+    pong = subprocess.Popen([sys.executable, "-m", "quadmanip_bringup.bench_pong",
+                             *([MESSAGE_OBJECTS_FLAG] if message_objects else [])], env=ros_environment(domain_id),
                             stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
                             start_new_session=True)
     context = rclpy.Context()
     rclpy.init(context=context, domain_id=domain_id)
     node = rclpy.create_node("bench_ping", context=context)
-    executor = rclpy.executors.SingleThreadedExecutor(context=context)
+    executor = (rclpy.executors.SingleThreadedExecutor(context=context) if message_objects
+                else make_executor(context))
     executor.add_node(node)
-    received: List[int] = []
+    received: list = []
     publisher = node.create_publisher(State, PING_TOPIC, STREAM_QOS)
-    node.create_subscription(State, PONG_TOPIC, lambda msg: received.append(msg.step), STREAM_QOS)
+    node.create_subscription(State, PONG_TOPIC, received.append, STREAM_QOS, raw=not message_objects)
     msg = sample_state_message()
+    pings: list = []
+    if not message_objects:  # encoded before timing: the round trip is the transport's alone
+        first = STATE.decode(serialize_message(msg))
+        pings = [STATE.encode(first._replace(step=k)) for k in range(warmup + round_trips)]
     times: List[float] = []
     try:
         deadline = time.monotonic() + timeout_s
@@ -164,10 +183,12 @@ def dds_round_trip(warmup: int, round_trips: int, domain_id: int, timeout_s: flo
                 raise RuntimeError(f"bench_pong did not match within {timeout_s} s")
             executor.spin_once(timeout_sec=0.05)
         for k in range(warmup + round_trips):
-            msg.step = k
+            if message_objects:
+                msg.step = k
+            ping = msg if message_objects else pings[k]
             start = time.perf_counter()
-            publisher.publish(msg)
-            while not received or received[-1] != k:
+            publisher.publish(ping)
+            while not received or (received[-1].step != k if message_objects else received[-1] != ping):
                 executor.spin_once(timeout_sec=1.0)
                 if time.perf_counter() - start > timeout_s:
                     raise RuntimeError(f"no pong for ping {k} within {timeout_s} s")
@@ -186,7 +207,9 @@ def dds_round_trip(warmup: int, round_trips: int, domain_id: int, timeout_s: flo
                 pong.wait()
     us = np.array(times) * 1e6
     return {"median": float(np.median(us)), "p99": float(np.percentile(us, 99)), "round_trips": round_trips,
-            "warmup_round_trips": warmup, "message_bytes": _serialized_size(msg)}
+            "warmup_round_trips": warmup, "message_bytes": _serialized_size(msg),
+            "message_path": "rclpy State objects, SingleThreadedExecutor" if message_objects
+            else "CDR bytes both ways (raw subscriptions), the nodes' executor"}
 
 
 def _serialized_size(msg) -> int:
@@ -341,6 +364,8 @@ def run_bench(out_dir: str, settings: BenchSettings = BenchSettings(),
     say(f"bench: DDS ping-pong, {settings.round_trips} round trips after {settings.warmup_round_trips}")
     with reserved_domain() as domain_id:  # the graph runs below reserve their own
         rtt = dds_round_trip(settings.warmup_round_trips, settings.round_trips, domain_id)
+        rtt["message_objects"] = dds_round_trip(settings.warmup_round_trips, settings.round_trips, domain_id,
+                                                message_objects=True)
 
     say("bench: per-step costs and in-process runs")
     costs = {name: closed_loop_costs(scenario, name, settings.cost_duration_s) for name in settings.controllers}
@@ -407,14 +432,21 @@ def format_report(report: Dict[str, object]) -> str:
              f"at start, {machine['load_average_end'][0]:.2f} at end; bench took {machine['bench_wall_s']:.0f} s",
              f"software: Python {software['python']}, numpy {software['numpy']}, rclpy {software['rclpy']} "
              f"({software['ros_distro']}), {software['rmw']}",
-             f"DDS round trip ({rtt['message_bytes']} B State): median {rtt['median']:.0f} us, p99 {rtt['p99']:.0f} us "
-             f"({rtt['round_trips']} round trips); lockstep bound {1e6 / rtt['median']:.0f} steps/s"]
+             f"DDS round trip ({rtt['message_bytes']} B State, {rtt['message_path']}): median {rtt['median']:.0f} us, "
+             f"p99 {rtt['p99']:.0f} us ({rtt['round_trips']} round trips); lockstep bound "
+             f"{1e6 / rtt['median']:.0f} steps/s"]
+    objects = rtt.get("message_objects")
+    if objects:
+        lines.append(f"  with {objects['message_path']} (the first passes' ping-pong): median "
+                     f"{objects['median']:.0f} us, p99 {objects['p99']:.0f} us")
     for name, rtf in report["lockstep_rtf"].items():
         ratio = report["lockstep_ratio_to_bound"][name]
         steps = None if rtf is None else rtf * 1e9 / PERIOD_NS
+        versus_objects = "" if not objects or steps is None else \
+            f"; {steps * objects['median'] * 1e-6:.2f} to the message-object round trip"
         lines.append(f"lockstep {name}: RTF {number(rtf, 3)} ({number(steps, 0)} steps/s), ratio to bound "
                      f"{number(ratio, 2)} (target >= {TARGET_RATIO_TO_BOUND}: "
-                     f"{mark(ratio is not None and ratio >= TARGET_RATIO_TO_BOUND)})")
+                     f"{mark(ratio is not None and ratio >= TARGET_RATIO_TO_BOUND)}){versus_objects}")
     for name, rtf in report["in_process_rtf"].items():
         us = report["in_process_us_per_step"][name]
         lines.append(f"in process {name}: RTF {rtf:.2f}, {us:.0f} us/step "
