@@ -56,7 +56,7 @@ def measurement_from_state(msg) -> Measurement:
 def state_problem(msg) -> Optional[str]:
     for field in _MEASURED_FIELDS:
         values = getattr(msg, field)
-        if not all(math.isfinite(v) for v in values):
+        if not all(map(math.isfinite, values)):
             return f"state field {field} is not finite: {[float(v) for v in values]}"
     return None
 
@@ -69,7 +69,7 @@ def reference_from_setpoint(msg) -> Reference:
 def setpoint_problem(msg) -> Optional[str]:
     for field in _SETPOINT_FIELDS:
         values = getattr(msg, field)
-        if len(values) != 6 or not all(math.isfinite(v) for v in values):
+        if len(values) != 6 or not all(map(math.isfinite, values)):
             return f"setpoint field {field} must be 6 finite numbers, got {[float(v) for v in values]}"
     return None
 
@@ -93,10 +93,10 @@ def status_value(header, step: int, controller: str, output: ControlOutput):
     channels = list(status.channels.values())
     return CONTROLLER_STATUS.value_type(
         header=header, step=step, controller=controller, channels=tuple(status.channels),
-        error=tuple(c.error for c in channels), output=tuple(c.output for c in channels),
-        g_e=tuple(c.g_e for c in channels), g_c=tuple(c.g_c for c in channels),
-        reference_model_output=tuple(c.reference_model_output for c in channels),
-        y_e=tuple(c.y_e for c in channels), p=tuple(c.p for c in channels),
+        error=[c.error for c in channels], output=[c.output for c in channels],
+        g_e=[c.g_e for c in channels], g_c=[c.g_c for c in channels],
+        reference_model_output=[c.reference_model_output for c in channels],
+        y_e=[c.y_e for c in channels], p=[c.p for c in channels],
         requested_wrench=tuple(map(float, status.requested_wrench)),
         achieved_wrench=tuple(map(float, status.achieved_wrench)),
         mixer_saturated=bool(status.mixer_saturated), mixer_action=status.mixer_action)
@@ -211,7 +211,7 @@ class ControllerNode(Node):
             self.get_logger().warning(f"ignored state {msg.step}: {problem}", throttle_duration_sec=WARN_THROTTLE_S)
             return
         self.states[msg.step] = msg
-        self.state_arrival[msg.step] = self.steady.now().nanoseconds
+        self.state_arrival[msg.step] = time.monotonic_ns()  # steady, without building an rclpy Time each step
         self.answer(msg.step)
 
     def on_setpoint(self, msg) -> None:
@@ -228,7 +228,7 @@ class ControllerNode(Node):
         self.answer(msg.step)
 
     def check_setpoint_timeout(self) -> None:
-        now = self.steady.now().nanoseconds
+        now = time.monotonic_ns()
         for step in sorted(self.states):
             if (now - self.state_arrival.get(step, now)) / 1e9 >= self.setpoint_timeout_s:
                 self.get_logger().warning(f"no setpoint for step {step} within {self.setpoint_timeout_s} s: "

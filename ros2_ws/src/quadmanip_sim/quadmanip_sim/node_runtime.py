@@ -17,16 +17,19 @@ class PublishCounts:
     """Per-topic counts of what a node published, written at shutdown for the run's metrics."""
 
     def __init__(self):
-        self.counts = collections.Counter()
+        self.counts = collections.Counter()  # by publisher: its topic_name is a call into rcl, asked at write
 
     def publish(self, publisher, msg) -> None:
         publisher.publish(msg)
-        self.counts[publisher.topic_name] += 1
+        self.counts[publisher] += 1
+
+    def by_topic(self) -> dict:
+        return {publisher.topic_name: count for publisher, count in self.counts.items()}
 
     def write(self, path: str) -> None:
         if path:
             with open(path, "w", encoding="utf-8") as stream:
-                json.dump({"published": dict(self.counts)}, stream, indent=1)
+                json.dump({"published": self.by_topic()}, stream, indent=1)
 
 
 def make_executor(context):

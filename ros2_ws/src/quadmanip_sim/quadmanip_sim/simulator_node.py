@@ -17,6 +17,7 @@ to the declared failsafe when the command is older than
 from __future__ import annotations
 
 import json
+import time
 
 from quadmanip_msgs.msg import ActuatorCommand, PayloadEvent, State
 from nav_msgs.msg import Odometry
@@ -101,7 +102,7 @@ class SimulatorNode(Node):
         if step % self.config.odometry_every_steps == 0:
             self.published.publish(self.odom_pub, odometry_message(time_ns, observation))
             self.published.publish(self.joint_pub, joint_state_message(time_ns, observation))
-        self.waiting_since = self.steady.now()
+        self.waiting_since = time.monotonic_ns()  # the steady clock, without building an rclpy Time each step
         reason = vehicle_lost(observation)
         if reason:
             self.lose_vehicle(f"vehicle lost at step {step} (t = {time_ns / 1e9:.3f} s): {reason}")
@@ -130,7 +131,7 @@ class SimulatorNode(Node):
     def resend_awaited_state(self) -> None:
         if not self.started:
             return
-        waited = (self.steady.now() - self.waiting_since).nanoseconds / 1e9
+        waited = (time.monotonic_ns() - self.waiting_since) / 1e9
         if waited < self.config.lockstep_resend_s:
             return  # the answer is merely in flight
         step, time_ns, observation = self.simulation.observe()
