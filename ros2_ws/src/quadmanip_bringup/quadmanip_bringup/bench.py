@@ -125,15 +125,17 @@ def software_info() -> Dict[str, object]:
 def sample_state_message():
     """A State as the simulator publishes it, from the payload scenario's initial observation."""
     from quadmanip_control.scenario import load_scenario
+    from quadmanip_msgs.msg import State
     from quadmanip_sim.params import load_plant_params
     from quadmanip_sim.plant import Plant
-    from quadmanip_sim.state_messages import state_message
+    from quadmanip_sim.state_messages import state_bytes
+    from rclpy.serialization import deserialize_message
 
     from quadmanip_bringup.runner import initial_state_from_scenario
 
     plant = Plant(load_plant_params())
     plant.reset(initial_state_from_scenario(load_scenario("payload")))
-    return state_message(0, 0, plant.observation())
+    return deserialize_message(state_bytes(0, 0, plant.observation()), State)
 
 
 def dds_round_trip(warmup: int, round_trips: int, domain_id: int, message_objects: bool = False,

@@ -1,10 +1,11 @@
-"""Observation -> ROS messages (State, Odometry, JointState, Clock), and the wire codecs of the per-step streams.
+"""Observation -> the simulator's messages: State and Clock as CDR bytes, Odometry and JointState.
 
 Node-side helpers: they build messages but import no rclpy. State, Clock and
 ActuatorCommand go over the wire every step, so the simulator node encodes
 and decodes them with :class:`quadmanip_msgs.cdr.MessageCodec` (bytes, no
-rclpy message objects; docs/BENCHMARKS.md, "Third pass"); the rosidl
-messages built here serve the other topics and callers outside the node.
+rclpy message objects; docs/BENCHMARKS.md, "Third pass"); Odometry and
+JointState, for standard tools and sent one step in ten, stay rosidl
+messages.
 """
 
 from __future__ import annotations
@@ -34,16 +35,9 @@ def stamp_from_ns(time_ns: int) -> Time:
     return Time(sec=time_ns // 1_000_000_000, nanosec=time_ns % 1_000_000_000)
 
 
-def ns_from_stamp(stamp) -> int:
-    return stamp.sec * 1_000_000_000 + stamp.nanosec
-
-
-def clock_message(time_ns: int) -> Clock:
-    return Clock(clock=stamp_from_ns(time_ns))
-
-
 def state_bytes(step: int, time_ns: int, observation) -> bytes:
-    """State k on the wire (the same CDR as state_message's)."""
+    """State k on the wire: CDR bytes, to publish as they are (``rclpy.serialization.deserialize_message``
+    turns them into a ``quadmanip_msgs/State`` where an object is wanted)."""
     stamp = _Time(time_ns // 1_000_000_000, time_ns % 1_000_000_000)
     return STATE.encode(STATE.value_type(_Header(stamp, WORLD_FRAME), step,
                                          *[getattr(observation, name) for name in _OBSERVED_FIELDS]))
@@ -51,28 +45,6 @@ def state_bytes(step: int, time_ns: int, observation) -> bytes:
 
 def clock_bytes(time_ns: int) -> bytes:
     return CLOCK.encode(CLOCK.value_type(_Time(time_ns // 1_000_000_000, time_ns % 1_000_000_000)))
-
-
-def state_message(step: int, time_ns: int, observation) -> State:
-    msg = State()
-    msg.header.stamp = stamp_from_ns(time_ns)
-    msg.header.frame_id = WORLD_FRAME
-    msg.step = step
-    msg.position = observation.position
-    msg.velocity = observation.velocity
-    msg.euler = observation.euler
-    msg.euler_rates = observation.euler_rates
-    msg.body_rates = observation.body_rates
-    msg.joint_position = observation.joint_position
-    msg.joint_velocity = observation.joint_velocity
-    msg.rotor_speeds = observation.rotor_speeds
-    msg.joint_torques = observation.joint_torques
-    msg.payload_attached = observation.payload_attached
-    msg.payload_mass = observation.payload_mass
-    msg.arm_force = observation.arm_force
-    msg.arm_moment = observation.arm_moment
-    msg.end_effector_position = observation.end_effector_position
-    return msg
 
 
 def _quaternion_zyx(phi: float, theta: float, psi: float):
