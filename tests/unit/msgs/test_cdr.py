@@ -19,21 +19,24 @@ def message_types():
     from quadmanip_msgs.msg import (ActuatorCommand, ControllerStatus, PayloadEvent, ScenarioStatus, Setpoint,
                                     State)
     from rosgraph_msgs.msg import Clock
-    from sensor_msgs.msg import JointState
-    from std_msgs.msg import Header
+    from geometry_msgs.msg import PoseWithCovarianceStamped
+    from sensor_msgs.msg import CompressedImage, JointState
+    from std_msgs.msg import Byte, Char, Header
 
     return [State, ActuatorCommand, Setpoint, ControllerStatus, PayloadEvent, ScenarioStatus, Clock, Header,
-            JointState]
+            JointState, Byte, Char, CompressedImage, PoseWithCovarianceStamped]
 
 
 TYPES = {cls.__name__: cls for cls in message_types()}
-_INTEGER_RANGES = {"uint8": (0, 255), "octet": (0, 255), "char": (0, 255), "int8": (-128, 127),
+_INTEGER_RANGES = {"uint8": (0, 255), "char": (0, 255), "int8": (-128, 127),
                    "uint16": (0, 65535), "int16": (-32768, 32767), "uint32": (0, 2**32 - 1),
                    "int32": (-2**31, 2**31 - 1), "uint64": (0, 2**64 - 1), "int64": (-2**63, 2**63 - 1)}
 _TEXTS = ["", "X", "theta1", "world", "scaled yaw, then roll/pitch", "Ω θ₁ ψ"]
 
 
 def random_primitive(rng, typename):
+    if typename == "octet":  # a .msg byte: bytes of length 1 in Python
+        return bytes([rng.randint(0, 255)])
     if typename == "boolean":
         return rng.random() < 0.5
     if typename in ("double", "float"):
@@ -157,3 +160,13 @@ def test_sequences_of_messages_are_refused_when_the_codec_is_built():
 
     with pytest.raises(TypeError, match="MarkerArray.markers: unsupported element type visualization_msgs/msg/Marker"):
         MessageCodec(MarkerArray)
+
+
+def test_layouts_of_ever_new_lengths_do_not_grow_the_cache_without_bound():
+    from sensor_msgs.msg import JointState
+
+    codec = MessageCodec(JointState)
+    for count in range(600):
+        value = codec.default._replace(position=(1.0,) * count)
+        assert codec.decode(codec.encode(value)).position == (1.0,) * count
+    assert len(codec._packers) <= 256

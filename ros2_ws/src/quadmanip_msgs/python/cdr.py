@@ -43,15 +43,16 @@ import operator
 import struct
 from typing import Dict, List, Optional, Tuple
 
-# rosidl primitive type name -> struct code
+# rosidl primitive type name -> struct code ("octet", a .msg byte, is a bytes object of length 1 in Python)
 _PRIMITIVE_CODES = {
-    "boolean": "?", "octet": "B", "char": "B", "uint8": "B", "int8": "b", "uint16": "H", "int16": "h",
+    "boolean": "?", "octet": "c", "char": "B", "uint8": "B", "int8": "b", "uint16": "H", "int16": "h",
     "uint32": "I", "int32": "i", "uint64": "Q", "int64": "q", "float": "f", "double": "d",
 }
 _ENCAPSULATION = {b"\x00\x01": "<", b"\x00\x00": ">"}  # CDR_LE, CDR_BE; two options bytes follow
 _HEADER_LE = b"\x00\x01\x00\x00"
 _HEADER_SIZE = 4  # CDR aligns relative to the end of the encapsulation header
 _ALIGNMENTS = 8  # the largest primitive: positions matter modulo 8
+_MAX_CACHED_LAYOUTS = 256  # encoder structs kept per type (one per set of string/sequence lengths seen)
 
 
 class CdrError(ValueError):
@@ -64,7 +65,7 @@ class Leaf:
 
     kind: str  # "fixed", "string", "sequence" (of primitives) or "strings" (sequence of strings)
     path: str  # attribute path from the message: "header.stamp.sec"
-    name: str  # for messages: "quadmanip_msgs/State.header.stamp.sec"
+    name: str  # in error messages: "quadmanip_msgs/State.header.stamp.sec"
     code: str = ""  # struct code of the element ("fixed", "sequence")
     count: int = 0  # "fixed": 0 for a primitive, n for an array of n
     bound: Optional[int] = None  # bounded sequences: the most elements allowed
@@ -104,7 +105,9 @@ class MessageCodec:
             raise CdrError(f"{self.type_name}: {len(data)} bytes do not decode: {error}") from None
 
     def _compile_packer(self, lengths: tuple) -> struct.Struct:
-        packer = self._packers[lengths] = struct.Struct(_encoding_format(self.leaves, lengths))
+        packer = struct.Struct(_encoding_format(self.leaves, lengths))
+        if len(self._packers) < _MAX_CACHED_LAYOUTS:  # lengths that vary without end must not grow it so
+            self._packers[lengths] = packer
         return packer
 
     def _offending_field(self, value) -> str:
@@ -372,8 +375,11 @@ def _generate_decoder(leaves: List[Leaf], tree: tuple) -> Tuple[str, object]:
         leaf_index += 1
     namespace = {"struct": struct, "text": _text}
 
+    value_types: list = []
+
     def construct(value_type, subtree) -> str:
-        name = f"T{len([k for k in namespace if k.startswith('T')])}"
+        name = f"T{len(value_types)}"
+        value_types.append(value_type)
         namespace[name] = value_type
         fields = [expressions[node] if isinstance(node, int) else construct(*node) for node in subtree]
         return f"{name}({', '.join(fields)})"
