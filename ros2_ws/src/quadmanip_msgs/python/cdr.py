@@ -197,17 +197,25 @@ def _fixed_runs(leaves: List[Leaf]) -> List[object]:
 
 
 # --- encoding ------------------------------------------------------------------------------------------
+def _wrong_count(leaf: Leaf, count: int) -> CdrError:
+    return CdrError(f"{leaf.name}: needs exactly {leaf.count} elements, got {count}")
+
+
+def _too_many(leaf: Leaf, count: int) -> CdrError:
+    return CdrError(f"{leaf.name}: at most {leaf.bound} elements, got {count}")
+
+
 def _leaf_arguments(leaf: Leaf, item) -> Tuple[list, tuple]:
     """The struct arguments of one leaf's value, and its lengths if it is variable-size (error messages)."""
     if leaf.kind == "fixed":
         if leaf.count and len(item) != leaf.count:
-            raise CdrError(f"{leaf.name}: needs exactly {leaf.count} elements, got {len(item)}")
+            raise _wrong_count(leaf, len(item))
         return (list(item) if leaf.count else [item]), ()
     if leaf.kind == "string":
         encoded = item.encode("utf-8")
         return [len(encoded) + 1, encoded], (len(encoded),)
     if leaf.bound is not None and len(item) > leaf.bound:
-        raise CdrError(f"{leaf.name}: at most {leaf.bound} elements, got {len(item)}")
+        raise _too_many(leaf, len(item))
     if leaf.kind == "sequence":
         return [len(item), *item], (len(item),)
     encoded_items = [text.encode("utf-8") for text in item]
@@ -278,14 +286,12 @@ def _generate_encoder(leaves: List[Leaf], packers: dict, compile_packer) -> Tupl
             lines.append(f"    {item} = value.{leaf.path}")
         if leaf.kind == "fixed":
             lines.append(f"    if len({item}) != {leaf.count}:")
-            lines.append(f"        raise CdrError(f'{leaf.name}: needs exactly {leaf.count} elements, "
-                         f"got {{len({item})}}')")
+            lines.append(f"        raise wrong_count(leaves[{index}], len({item}))")
             arguments.append(f"*{item}")
             continue
         if leaf.bound is not None:
             lines.append(f"    if len({item}) > {leaf.bound}:")
-            lines.append(f"        raise CdrError(f'{leaf.name}: at most {leaf.bound} elements, "
-                         f"got {{len({item})}}')")
+            lines.append(f"        raise too_many(leaves[{index}], len({item}))")
         if leaf.kind == "sequence":
             lengths.append(f"len({item})")
             arguments += [f"len({item})", f"*{item}"]
@@ -298,8 +304,8 @@ def _generate_encoder(leaves: List[Leaf], packers: dict, compile_packer) -> Tupl
               "        packer = compile_packer(lengths)",
               f"    return packer.pack({', '.join(arguments)})"]
     source = "\n".join(lines) + "\n"
-    namespace = {"HEADER": _HEADER_LE, "CdrError": CdrError, "packers": packers, "compile_packer": compile_packer,
-                 "string_arguments": _string_arguments}
+    namespace = {"HEADER": _HEADER_LE, "leaves": leaves, "wrong_count": _wrong_count, "too_many": _too_many,
+                 "packers": packers, "compile_packer": compile_packer, "string_arguments": _string_arguments}
     exec(compile(source, "<quadmanip_msgs.cdr encoder>", "exec"), namespace)  # noqa: S102 (our own source)
     return source, namespace["encode"]
 

@@ -38,13 +38,17 @@ def stamp_from_ns(time_ns: int) -> Time:
 def state_bytes(step: int, time_ns: int, observation) -> bytes:
     """State k on the wire: CDR bytes, to publish as they are (``rclpy.serialization.deserialize_message``
     turns them into a ``quadmanip_msgs/State`` where an object is wanted)."""
-    stamp = _Time(time_ns // 1_000_000_000, time_ns % 1_000_000_000)
-    return STATE.encode(STATE.value_type(_Header(stamp, WORLD_FRAME), step,
+    return STATE.encode(STATE.value_type(_Header(_stamp_value(time_ns), WORLD_FRAME), step,
                                          *[getattr(observation, name) for name in _OBSERVED_FIELDS]))
 
 
 def clock_bytes(time_ns: int) -> bytes:
-    return CLOCK.encode(CLOCK.value_type(_Time(time_ns // 1_000_000_000, time_ns % 1_000_000_000)))
+    return CLOCK.encode(CLOCK.value_type(_stamp_value(time_ns)))
+
+
+def _stamp_value(time_ns: int):
+    """builtin_interfaces/Time as a codec value (stamp_from_ns builds the rclpy message)."""
+    return _Time(time_ns // 1_000_000_000, time_ns % 1_000_000_000)
 
 
 def _quaternion_zyx(phi: float, theta: float, psi: float):
