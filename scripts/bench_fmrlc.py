@@ -24,7 +24,7 @@ for pkg in ("quadmanip_control", "quadmanip_bringup"):
     sys.path.insert(0, os.path.join(HERE, "..", "ros2_ws", "src", pkg))
 
 from quadmanip_bringup.bench import cpu_model  # noqa: E402
-from quadmanip_control.fmrlc import FMRLCController  # noqa: E402
+from quadmanip_control.laws.fmrlc import FMRLCController  # noqa: E402
 from quadmanip_control.interfaces import Measurement, Reference  # noqa: E402
 
 TARGET_US = 100.0

@@ -46,9 +46,9 @@ def main() -> None:
     import rclpy
 
     from quadmanip_bringup.bench import cpu_model
-    from quadmanip_control.controller_node import ControllerNode
-    from quadmanip_control.registry import make_controller
-    from quadmanip_control.trajectory_node import TrajectoryNode
+    from quadmanip_control.nodes.controller_node import ControllerNode
+    from quadmanip_control.laws.registry import make_controller
+    from quadmanip_control.nodes.trajectory_node import TrajectoryNode
     from quadmanip_sim.simulator_node import SimulatorNode
 
     os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")

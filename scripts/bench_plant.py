@@ -33,7 +33,7 @@ import numpy as np  # noqa: E402
 
 from quadmanip_bringup.bench import cpu_model  # noqa: E402
 from quadmanip_sim.integrator import rk4_advance  # noqa: E402
-from quadmanip_sim.jit import ENABLED as JIT  # noqa: E402
+from quadmanip_common.jit import ENABLED as JIT  # noqa: E402
 from quadmanip_sim.params import load_plant_params  # noqa: E402
 from quadmanip_sim.plant import InitialState, Plant  # noqa: E402
 from quadmanip_sim.simulation import Simulation  # noqa: E402

@@ -13,9 +13,9 @@ from __future__ import annotations
 import time
 
 from quadmanip_bringup.runner import run_in_process
-from quadmanip_control.registry import CONTROLLERS, make_controller
-from quadmanip_control.scenario import load_scenario
-from quadmanip_sim import jit
+from quadmanip_common import jit
+from quadmanip_control.laws.registry import CONTROLLERS, make_controller
+from quadmanip_control.reference.scenario import load_scenario
 
 
 def main() -> None:

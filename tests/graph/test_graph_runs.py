@@ -42,8 +42,8 @@ def graph_run(tmp_path_factory):
 @pytest.fixture(scope="module")
 def in_process_run():
     from quadmanip_bringup.runner import run_in_process
-    from quadmanip_control.registry import make_controller
-    from quadmanip_control.scenario import load_scenario
+    from quadmanip_control.laws.registry import make_controller
+    from quadmanip_control.reference.scenario import load_scenario
 
     cache = {}
 

@@ -7,7 +7,7 @@ import textwrap
 import pytest
 from rclpy.qos import QoSDurabilityPolicy, QoSProfile, QoSReliabilityPolicy
 
-from quadmanip_control.scenario import load_scenario
+from quadmanip_control.reference.scenario import load_scenario
 
 pytestmark = pytest.mark.graph
 

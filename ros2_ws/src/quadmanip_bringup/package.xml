@@ -9,6 +9,7 @@
 
   <exec_depend>rclpy</exec_depend>
   <exec_depend>ament_index_python</exec_depend>
+  <exec_depend>quadmanip_common</exec_depend>
   <exec_depend>quadmanip_msgs</exec_depend>
   <exec_depend>quadmanip_sim</exec_depend>
   <exec_depend>quadmanip_control</exec_depend>

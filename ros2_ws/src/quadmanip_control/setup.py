@@ -22,10 +22,10 @@ setup(
     license="Apache-2.0",
     entry_points={
         "console_scripts": [
-            "trajectory = quadmanip_control.trajectory_node:main",
-            "fbl_controller = quadmanip_control.fbl_node:main",
-            "dflc_controller = quadmanip_control.dflc_node:main",
-            "fmrlc_controller = quadmanip_control.fmrlc_node:main",
+            "trajectory = quadmanip_control.nodes.trajectory_node:main",
+            "fbl_controller = quadmanip_control.nodes.controller_node:fbl_main",
+            "dflc_controller = quadmanip_control.nodes.controller_node:dflc_main",
+            "fmrlc_controller = quadmanip_control.nodes.controller_node:fmrlc_main",
         ],
     },
 )

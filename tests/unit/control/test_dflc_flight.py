@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 
 from quadmanip_bringup.runner import run_in_process
-from quadmanip_control.dflc import DFLCController
-from quadmanip_control.scenario import InitialStateSpec, load_scenario
+from quadmanip_control.laws.dflc import DFLCController
+from quadmanip_control.reference.scenario import InitialStateSpec, load_scenario
 
 X, Y, Z, PSI, TH1, TH2 = range(6)
 

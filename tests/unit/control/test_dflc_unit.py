@@ -5,11 +5,11 @@ import math
 import pytest
 import yaml
 
-from quadmanip_control.config_files import config_file
-from quadmanip_control.dflc import FLC_CHANNELS, DFLCConfigError, DFLCController
+from quadmanip_common.config_files import config_file
+from quadmanip_control.laws.dflc import FLC_CHANNELS, DFLCConfigError, DFLCController
 from quadmanip_control.interfaces import Measurement, Reference
-from quadmanip_control.position_flc import HorizontalPositionFLC
-from quadmanip_control.vehicle_model import load_nominal_vehicle
+from quadmanip_control.laws.position_flc import HorizontalPositionFLC
+from quadmanip_control.models.vehicle import load_nominal_vehicle
 
 VEHICLE = load_nominal_vehicle()
 ZERO6 = (0.0,) * 6

@@ -7,13 +7,13 @@ import numpy as np
 import pytest
 import yaml
 
-from quadmanip_control.config_files import config_file
-from quadmanip_control.fbl import (
+from quadmanip_common.config_files import config_file
+from quadmanip_control.laws.fbl import (
     FBLConfigError, FBLController, FBLInputError, attitude_from_acceleration, fbl_gains_from_mapping,
     load_fbl_gains,
 )
 from quadmanip_control.interfaces import Measurement, Reference
-from quadmanip_control.vehicle_model import load_nominal_vehicle
+from quadmanip_control.models.vehicle import load_nominal_vehicle
 
 V = load_nominal_vehicle()
 HOVER_SPEED = math.sqrt(V.hover_thrust / (4 * V.thrust_coefficient))  # rad/s
@@ -98,7 +98,7 @@ def _nominal_response(out, joints=(0.0, 0.0), translation=None):
     joint equations T_m = tau(y) are one linear system. With ``translation`` given, the
     body's acceleration is held at it (an external force does what the thrust cannot).
     """
-    from quadmanip_control.nominal_arm import BaseMotion, NominalArm
+    from quadmanip_control.models.nominal_arm import BaseMotion, NominalArm
 
     arm = NominalArm(V)
 

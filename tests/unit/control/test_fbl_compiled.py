@@ -5,14 +5,14 @@ each mode runs in a subprocess."""
 
 import textwrap
 
-from quadmanip_control.fbl import load_fbl_gains
-from quadmanip_control.vehicle_model import load_nominal_vehicle
+from quadmanip_control.laws.fbl import load_fbl_gains
+from quadmanip_control.models.vehicle import load_nominal_vehicle
 
 STEPS = textwrap.dedent("""
     import json, math
-    from quadmanip_control.fbl import FBLController
+    from quadmanip_control.laws.fbl import FBLController
     from quadmanip_control.interfaces import Measurement, Reference
-    from quadmanip_control.jit import ENABLED
+    from quadmanip_common.jit import ENABLED
 
     fbl = FBLController.from_config()
     rows = []

@@ -33,8 +33,8 @@ import numpy as np
 import pytest
 
 from quadmanip_bringup.runner import run_in_process
-from quadmanip_control.fbl import FBLController
-from quadmanip_control.scenario import load_scenario
+from quadmanip_control.laws.fbl import FBLController
+from quadmanip_control.reference.scenario import load_scenario
 
 PICK_S, PLACE_S = 20.0, 40.0  # s, the scenario's events (paper section VI)
 

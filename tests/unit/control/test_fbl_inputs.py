@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from quadmanip_control.fbl import FBLController, FBLInputError
+from quadmanip_control.laws.fbl import FBLController, FBLInputError
 from quadmanip_control.interfaces import Measurement, Reference
 
 MEASUREMENT = dict(t=0.0, position=(0.1, -0.2, 0.05), velocity=(0.01, 0.0, -0.02), euler=(0.02, -0.01, 0.3),

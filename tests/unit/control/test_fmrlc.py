@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 import yaml
 
-from quadmanip_control.config_files import config_file
-from quadmanip_control.fmrlc import LEARNING_CHANNELS, FMRLCController, load_fmrlc_config
-from quadmanip_control.fmrlc_channel import FmrlcError
+from quadmanip_common.config_files import config_file
+from quadmanip_control.laws.fmrlc import LEARNING_CHANNELS, FMRLCController, load_fmrlc_config
+from quadmanip_control.learning import FmrlcError
 from quadmanip_control.interfaces import Measurement, Reference
 
 TABLE_II = {  # paper Table II: g_e0, g_c0, g_u, g_ye, g_yc, g_p, tau_c, T_a

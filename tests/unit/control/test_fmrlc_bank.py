@@ -5,8 +5,8 @@ import math
 import numpy as np
 import pytest
 
-from quadmanip_control.fmrlc import LEARNING_CHANNELS, FMRLCController, load_fmrlc_config
-from quadmanip_control.fmrlc_channel import ChannelBank, LearningChannel
+from quadmanip_control.laws.fmrlc import LEARNING_CHANNELS, FMRLCController, load_fmrlc_config
+from quadmanip_control.learning import ChannelBank, LearningChannel
 from quadmanip_control.fuzzy import FuzzyError
 
 

@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from quadmanip_control.fmrlc_channel import (AutoTuner, FmrlcError, FuzzyController, InverseModel,
+from quadmanip_control.learning import (AutoTuner, FmrlcError, FuzzyController, InverseModel,
                                              KnowledgeBaseModifier, LearningChannel, ReferenceModel)
 from quadmanip_control.fuzzy import TriangularPartition, cog_of_sum
 

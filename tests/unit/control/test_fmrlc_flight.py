@@ -13,8 +13,8 @@ import numpy as np
 import pytest
 
 from quadmanip_bringup.runner import run_in_process
-from quadmanip_control.fmrlc import FMRLCController
-from quadmanip_control.scenario import load_scenario
+from quadmanip_control.laws.fmrlc import FMRLCController
+from quadmanip_control.reference.scenario import load_scenario
 
 CHANNELS = ("X", "Y", "Z", "psi", "theta1", "theta2")
 

@@ -6,8 +6,8 @@ import math
 import numpy as np
 import pytest
 
-from quadmanip_control.nominal_arm import BaseMotion, NominalArm, body_to_world, body_to_world_rows, rot_x, rot_y
-from quadmanip_control.vehicle_model import load_nominal_vehicle
+from quadmanip_control.models.nominal_arm import BaseMotion, NominalArm, body_to_world, body_to_world_rows, rot_x, rot_y
+from quadmanip_control.models.vehicle import load_nominal_vehicle
 
 V = load_nominal_vehicle()
 ARM = NominalArm(V)

@@ -7,12 +7,12 @@ import pathlib
 import pytest
 
 from quadmanip_control.channels import PSI, SETPOINT_CHANNELS, THETA1, THETA2, X, Y, Z
-from quadmanip_control.config_files import config_file
+from quadmanip_common.config_files import config_file
 from quadmanip_control.interfaces import Reference
-from quadmanip_control.scenario import (
+from quadmanip_control.reference.scenario import (
     PICK, PLACE, InitialStateSpec, PayloadEventSpec, Scenario, ScenarioError,
     available_scenarios, load_scenario, scenario_from_mapping)
-from quadmanip_control.trajectory import ChannelSchedule
+from quadmanip_control.reference.trajectory import ChannelSchedule
 
 MOVING = (X, Y, Z, THETA1, THETA2)
 PERIOD_NS = 2_000_000  # ns, the simulator's default period (docs/ARCHITECTURE.md)

@@ -7,7 +7,7 @@ import re
 import pytest
 import yaml
 
-from quadmanip_control.scenario import ScenarioError, available_scenarios, load_scenario
+from quadmanip_control.reference.scenario import ScenarioError, available_scenarios, load_scenario
 
 BASE = {
     "name": "base",

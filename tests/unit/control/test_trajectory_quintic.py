@@ -4,7 +4,7 @@ import math
 
 import pytest
 
-from quadmanip_control.trajectory import QuinticSegment, TrajectoryError
+from quadmanip_control.reference.trajectory import QuinticSegment, TrajectoryError
 
 # (t0, t1, p0, p1, v0, v1, a0, a1)
 CASES = [

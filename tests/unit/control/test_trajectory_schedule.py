@@ -2,7 +2,7 @@
 
 import pytest
 
-from quadmanip_control.trajectory import ChannelSchedule, QuinticSegment, TrajectoryError
+from quadmanip_control.reference.trajectory import ChannelSchedule, QuinticSegment, TrajectoryError
 
 REST = (0.0, 0.0, 0.0, 0.0)
 

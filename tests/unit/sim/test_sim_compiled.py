@@ -9,7 +9,7 @@ import textwrap
 
 FLIGHT = textwrap.dedent("""
     import json
-    from quadmanip_sim.jit import ENABLED
+    from quadmanip_common.jit import ENABLED
     from quadmanip_sim.params import load_plant_params
     from quadmanip_sim.payload import Payload
     from quadmanip_sim.plant import InitialState, Plant

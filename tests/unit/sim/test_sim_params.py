@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 import yaml
 
-from quadmanip_sim.config_files import config_file
+from quadmanip_common.config_files import config_file
 from quadmanip_sim.params import PlantParameterError, PlantParams, load_plant_params
 from quadmanip_sim.payload import Payload, PayloadError, composite_link2, default_payload
 
@@ -30,7 +30,7 @@ def test_default_file_holds_the_design_baseline():
 
 
 def test_plant_truth_equals_the_controllers_nominal_numbers():
-    from quadmanip_control.config_files import config_file as control_config_file  # tests may see both packages
+    from quadmanip_common.config_files import config_file as control_config_file  # tests may see both packages
 
     nominal_path = control_config_file("nominal_vehicle.yaml")
     with open(nominal_path, encoding="utf-8") as stream:

@@ -42,7 +42,7 @@ import sys
 import time
 from typing import Callable, Dict, List, Optional, Tuple
 
-from quadmanip_control.registry import CONTROLLERS as REGISTERED_CONTROLLERS
+from quadmanip_control.laws.registry import CONTROLLERS as REGISTERED_CONTROLLERS
 
 from quadmanip_bringup.processes import reserved_domain, ros_environment
 
@@ -124,7 +124,7 @@ def software_info() -> Dict[str, object]:
 # --- DDS round trip ---------------------------------------------------------------------------
 def sample_state_message():
     """A State as the simulator publishes it, from the payload scenario's initial observation."""
-    from quadmanip_control.scenario import load_scenario
+    from quadmanip_control.reference.scenario import load_scenario
     from quadmanip_msgs.msg import State
     from quadmanip_sim.params import load_plant_params
     from quadmanip_sim.plant import Plant
@@ -153,9 +153,9 @@ def dds_round_trip(warmup: int, round_trips: int, domain_id: int, message_object
     from rclpy.serialization import serialize_message
 
     from quadmanip_bringup.bench_pong import MESSAGE_OBJECTS_FLAG, PING_TOPIC, PONG_TOPIC
-    from quadmanip_control.controller_node import STREAM_QOS
-    from quadmanip_control.node_runtime import make_executor
-    from quadmanip_control.wire import STATE
+    from quadmanip_control.nodes.controller_node import STREAM_QOS
+    from quadmanip_common.node_runtime import make_executor
+    from quadmanip_common.wire import STATE
 
     pong = subprocess.Popen([sys.executable, "-m", "quadmanip_bringup.bench_pong",
                              *([MESSAGE_OBJECTS_FLAG] if message_objects else [])], env=ros_environment(domain_id),
@@ -283,7 +283,7 @@ def failsafe_reports(log_dir: str) -> int:
 # --- in process ---------------------------------------------------------------------------------
 def in_process_speed(scenario, controller_name: str, duration_s: float, repeats: int) -> Tuple[float, float]:
     """(median sim s per wall s, median µs per closed-loop step) of run_in_process."""
-    from quadmanip_control.registry import make_controller
+    from quadmanip_control.laws.registry import make_controller
 
     from quadmanip_bringup.runner import run_in_process
 
@@ -303,9 +303,9 @@ def closed_loop_costs(scenario, controller_name: str, duration_s: float) -> Dict
     advance) with a clock around each part; the mixer is timed afterwards on
     the wrenches the controller requested, in order.
     """
-    from quadmanip_control.mixer import Mixer
-    from quadmanip_control.registry import make_controller
-    from quadmanip_control.vehicle_model import load_nominal_vehicle
+    from quadmanip_control.models.mixer import Mixer
+    from quadmanip_control.laws.registry import make_controller
+    from quadmanip_control.models.vehicle import load_nominal_vehicle
     from quadmanip_sim.params import load_plant_params
     from quadmanip_sim.plant import Plant
     from quadmanip_sim.simulation import Simulation, vehicle_lost
@@ -355,7 +355,7 @@ def closed_loop_costs(scenario, controller_name: str, duration_s: float) -> Dict
 def run_bench(out_dir: str, settings: BenchSettings = BenchSettings(),
               say: Callable[[str], None] = lambda line: print(line, file=sys.stderr, flush=True)) -> Dict[str, object]:
     """Run every part of the bench; returns the report (see the module docstring)."""
-    from quadmanip_control.scenario import load_scenario
+    from quadmanip_control.reference.scenario import load_scenario
 
     bench_start = time.monotonic()
     machine = machine_info()

@@ -22,7 +22,7 @@ import sys
 import time
 from typing import Dict, Optional, Tuple
 
-from quadmanip_control.registry import CONTROLLERS as REGISTERED_CONTROLLERS
+from quadmanip_control.laws.registry import CONTROLLERS as REGISTERED_CONTROLLERS
 
 from quadmanip_bringup.graph import GraphRunError  # no rclpy at import time
 from quadmanip_bringup.metrics import failure_entry, run_metrics
@@ -123,7 +123,7 @@ def run_one(scenario_name: str, controller: str, out_dir: str, mode: str = "lock
     simulator engaged the realtime failsafe) still writes metrics.json, with
     a ``failure`` entry, from whatever the bag holds, then raises RunFailed.
     """
-    from quadmanip_control.scenario import load_scenario
+    from quadmanip_control.reference.scenario import load_scenario
 
     from quadmanip_bringup.plots import write_run_plots
 
@@ -133,7 +133,7 @@ def run_one(scenario_name: str, controller: str, out_dir: str, mode: str = "lock
     os.makedirs(out_dir, exist_ok=True)
     failsafe = None
     if in_process:
-        from quadmanip_control.registry import make_controller
+        from quadmanip_control.laws.registry import make_controller
 
         from quadmanip_bringup.runner import run_in_process
 
@@ -233,7 +233,7 @@ def command_run(args) -> int:
 
 
 def command_plot(args) -> int:
-    from quadmanip_control.scenario import load_scenario
+    from quadmanip_control.reference.scenario import load_scenario
 
     from quadmanip_bringup.bag_reader import read_bag
     from quadmanip_bringup.plots import write_run_plots

@@ -7,7 +7,7 @@ messages (trajectory node: spec -> PayloadEvent; simulator node: PayloadEvent
 
 from __future__ import annotations
 
-from quadmanip_control.scenario import PayloadEventSpec
+from quadmanip_control.reference.scenario import PayloadEventSpec
 from quadmanip_sim.payload import Payload
 from quadmanip_sim.simulation import ScheduledPayloadEvent, due_step
 

@@ -247,7 +247,7 @@ def _stop_rank(process: NodeProcess) -> int:
 
 def _initial_state_parameters(config: GraphRunConfig) -> Dict[str, object]:
     """The scenario's initial state as simulator parameters (the simulator does not read scenarios)."""
-    from quadmanip_control.scenario import load_scenario
+    from quadmanip_control.reference.scenario import load_scenario
 
     initial = load_scenario(config.scenario).initial_state
     return {"initial_position": list(initial.position), "initial_velocity": list(initial.velocity),

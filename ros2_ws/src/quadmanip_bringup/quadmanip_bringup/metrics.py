@@ -11,7 +11,7 @@ from typing import Dict, Optional
 import numpy as np
 
 from quadmanip_control.channels import SETPOINT_CHANNELS
-from quadmanip_control.scenario import Scenario
+from quadmanip_control.reference.scenario import Scenario
 from quadmanip_sim.simulation import TILT_LIMIT_RAD
 
 from quadmanip_bringup.time_series import TimeSeries

@@ -26,7 +26,7 @@ from rclpy.node import Node
 from rclpy.qos import QoSDurabilityPolicy, QoSProfile, QoSReliabilityPolicy
 from rosbags.rosbag2 import StoragePlugin, Writer
 
-from quadmanip_control.node_runtime import run_node
+from quadmanip_common.node_runtime import run_node
 
 from quadmanip_bringup.bag_types import GRAPH_TOPICS, quadmanip_typestore
 

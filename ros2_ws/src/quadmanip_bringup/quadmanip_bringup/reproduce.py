@@ -19,7 +19,7 @@ from typing import Dict, Tuple
 import numpy as np
 
 from quadmanip_control.channels import SETPOINT_CHANNELS
-from quadmanip_control.scenario import load_scenario
+from quadmanip_control.reference.scenario import load_scenario
 
 from quadmanip_bringup.cli import run_one
 from quadmanip_bringup.plots import PAPER_CHANNELS, plot_channels, plot_errors

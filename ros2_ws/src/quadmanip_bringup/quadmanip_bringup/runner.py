@@ -18,7 +18,7 @@ import time
 from typing import Callable, Optional
 
 from quadmanip_control.interfaces import Controller, Measurement, Reference
-from quadmanip_control.scenario import Scenario
+from quadmanip_control.reference.scenario import Scenario
 from quadmanip_sim.params import PlantParams, load_plant_params
 from quadmanip_sim.plant import InitialState, Observation, Plant, PlantDivergedError
 from quadmanip_sim.simulation import Simulation, vehicle_lost

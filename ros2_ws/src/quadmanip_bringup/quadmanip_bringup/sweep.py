@@ -13,7 +13,7 @@ other in this process, without Dask (the reference the parallel result is
 tested against).
 
 A payload-mass value rewrites the scenario's pick events to that mass (inertia
-then defaults to the solid sphere of :mod:`quadmanip_control.scenario`; 0 kg
+then defaults to the solid sphere of :mod:`quadmanip_control.reference.scenario`; 0 kg
 removes the pick and place events) and writes the rewritten scenario as YAML
 into the task's directory, so graph runs load it by path like any scenario.
 A 0-kg run's holding error is measured over the base scenario's holding
@@ -48,7 +48,7 @@ from typing import Dict, List, Optional, Sequence
 import yaml
 
 from quadmanip_control.channels import SETPOINT_CHANNELS
-from quadmanip_control.registry import CONTROLLERS as REGISTERED_CONTROLLERS
+from quadmanip_control.laws.registry import CONTROLLERS as REGISTERED_CONTROLLERS
 
 CONTROLLERS = tuple(REGISTERED_CONTROLLERS)  # fbl, dflc, fmrlc
 METRICS = ("rms", "max_abs", "hold_mean")  # per channel, from metrics.json
@@ -114,7 +114,7 @@ class SweepTask:
 
 def _scenario_with_mass(scenario_name: str, mass_kg: float, path: str) -> str:
     """Write ``scenario_name`` with every pick at ``mass_kg`` (0: no pick/place) to ``path``; return path."""
-    from quadmanip_control.scenario import load_scenario
+    from quadmanip_control.reference.scenario import load_scenario
 
     base = load_scenario(scenario_name)
     if not any(event.kind == "pick" for event in base.events):
@@ -146,7 +146,7 @@ def run_task(task: SweepTask, out_dir: str, graph: bool = False, duration_s: Opt
     task_dir = os.path.join(out_dir, task.name)
     result = {"task": dataclasses.asdict(task), "dir": task_dir, "metrics": None, "error": None}
     try:
-        from quadmanip_control.scenario import load_scenario
+        from quadmanip_control.reference.scenario import load_scenario
 
         from quadmanip_bringup.cli import run_one
         from quadmanip_bringup.metrics import channel_metrics
@@ -260,7 +260,7 @@ def run_sweep(grid: SweepGrid, out_dir: str, scheduler: Optional[str] = None, n_
         raise SweepError(f"n_workers: must be >= 0, got {n_workers!r}")
     if duration_s is not None and not duration_s > 0:
         raise SweepError(f"duration_s: must be > 0 s, got {duration_s!r}")
-    from quadmanip_control.scenario import load_scenario
+    from quadmanip_control.reference.scenario import load_scenario
 
     for name in grid.scenarios:
         scenario = load_scenario(name)  # a missing or bad scenario fails here, before any run

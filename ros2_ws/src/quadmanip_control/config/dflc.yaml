@@ -21,7 +21,7 @@ gain_sets:
     psi:    [0.05, 0.1, 4.0]
     theta1: [0.05, 0.05, 9.0]
     theta2: [0.05, 0.05, 9.0]
-  # Retuned for our plant (DESIGN.md baseline), same structure, SI units.
+  # Retuned for our plant (baseline of docs/MODEL.md), same structure, SI units.
   # Why: read in SI, Table I flies our plant without diverging but does not
   # track: in payload, 10-20 s, theta1 sags 0.27 rad and Y sits 0.47 m off.
   # Cause: small-signal gains of the exact-COG FLC are ~1.48*K_u*K_e (P) and

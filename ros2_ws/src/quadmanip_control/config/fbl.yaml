@@ -1,4 +1,4 @@
-# Gains of the feedback-linearization PID law (quadmanip_control/fbl.py), the
+# Gains of the feedback-linearization PID law (quadmanip_control.laws.fbl), the
 # paper's baseline. The paper's ref. [7] holds its gains and could not be found,
 # so these were chosen here, on the nominal plant without payload.
 #

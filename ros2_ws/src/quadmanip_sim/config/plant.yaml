@@ -1,5 +1,5 @@
 # The simulator's truth model of the quadrotor-manipulator (quadmanip_sim).
-# Baseline values from ../shared/DESIGN.md "Baseline physical parameters"; the
+# Baseline values: docs/MODEL.md, "Baseline physical parameters"; the
 # controllers' belief (quadmanip_control/config/nominal_vehicle.yaml) holds the
 # same numbers, but this file is what the physics integrates. Change a value
 # only for a stated reason, recorded beside it.
@@ -13,11 +13,11 @@ rotor_inertia: 104.0e-6       # kg m^2, Ir, one rotor about its spin axis (Bresc
 thrust_coefficient: 54.2e-6   # N s^2, b in F_j = b*Omega_j^2, eq. (10) (Bresciani 2008)
 drag_coefficient: 1.1e-6      # N m s^2, Kd in eq. (13) (Bresciani 2008)
 arm_length: 0.24              # m, d: body centre to each rotor axis, eqs. (11)-(12) (Bresciani 2008)
-base_link_length: 0.05        # m, L0: body centre to joint 1, fixed and massless (DESIGN.md assumption)
-link_lengths: [0.15, 0.15]    # m, L1 L2 (DESIGN.md assumption: light 2-link arm)
-link_masses: [0.10, 0.10]     # kg, m1 m2 (DESIGN.md assumption)
+base_link_length: 0.05        # m, L0: body centre to joint 1, fixed and massless (project assumption)
+link_lengths: [0.15, 0.15]    # m, L1 L2 (project assumption: light 2-link arm)
+link_masses: [0.10, 0.10]     # kg, m1 m2 (project assumption)
 link_radius: 0.01             # m, links are uniform solid rods of this radius (assumption, sets their axial inertia)
-rotor_speed_limits: [0.0, 400.0]   # rad/s, min max of each Omega_j (DESIGN.md assumption: max thrust ~2.9x weight)
+rotor_speed_limits: [0.0, 400.0]   # rad/s, min max of each Omega_j (project assumption: max thrust ~2.9x weight of quadrotor and arm)
 joint_torque_limits:          # N m, [min, max] of T_m1 and T_m2 (assumption: hobby-servo class, +-10 N m)
   - [-10.0, 10.0]
   - [-10.0, 10.0]

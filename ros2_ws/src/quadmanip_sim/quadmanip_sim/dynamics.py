@@ -38,7 +38,7 @@ in ``interaction_wrench`` as part of M_mq.
 
 How it is evaluated cheaply, with the same equations (no model change):
 
-* The numeric functions are numba kernels (``quadmanip_sim.jit.kernel``):
+* The numeric functions are numba kernels (``quadmanip_common.jit.kernel``):
   plain-Python arithmetic on floats and tuples, compiled once and cached on
   disk; with QUADMANIP_JIT=0 the same code runs in the interpreter.
   ``QuadManipulatorDynamics`` is the Python face of them: it holds the
@@ -69,7 +69,7 @@ from typing import NamedTuple, Optional, Sequence, Tuple
 
 import numpy as np
 
-from quadmanip_sim.jit import kernel
+from quadmanip_common.jit import kernel
 from quadmanip_sim.params import PlantParams
 from quadmanip_sim.payload import Payload, composite_link2
 

@@ -19,7 +19,7 @@ from __future__ import annotations
 import math
 
 from quadmanip_sim.dynamics import state_derivative, unpack_body
-from quadmanip_sim.jit import kernel
+from quadmanip_common.jit import kernel
 
 
 @kernel

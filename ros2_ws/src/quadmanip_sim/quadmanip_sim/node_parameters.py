@@ -12,6 +12,7 @@ from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescri
 from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
 from rclpy.node import Node
 
+from quadmanip_common.protocol import DEFAULT_PUBLISH_RATE_HZ
 from quadmanip_sim.plant import InitialState
 
 MODES = ("lockstep", "realtime")
@@ -38,7 +39,7 @@ _SCALARS = (
     # name, default, description, range (low, high) or choices
     ("mode", "lockstep", "lockstep: advance only when the command answering the current step arrives "
                          "(deterministic); realtime: advance on a wall timer holding the latest command", MODES),
-    ("publish_rate_hz", 500.0, "state and /clock publish rate, Hz; the period must be a whole number of ns",
+    ("publish_rate_hz", DEFAULT_PUBLISH_RATE_HZ, "state and /clock publish rate, Hz; the period must be a whole number of ns",
      (1.0, 100000.0)),
     ("real_time_factor", 1.0, "realtime mode: sim seconds per wall second", (1e-3, 1000.0)),
     ("plant_config", "", "path of the plant parameter YAML; empty = the installed config/plant.yaml", None),

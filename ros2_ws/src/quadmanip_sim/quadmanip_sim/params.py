@@ -9,13 +9,13 @@ values live in ``config/plant.yaml`` with their units and sources.
 from __future__ import annotations
 
 import dataclasses
-import math
 import os
 from typing import Any, Mapping, Tuple, Union
 
 import numpy as np
 
-from quadmanip_sim.config_files import config_file, read_yaml
+from quadmanip_common.config_files import config_file, read_yaml
+from quadmanip_common.validation import finite_number, finite_numbers
 
 
 class PlantParameterError(ValueError):
@@ -68,19 +68,8 @@ _POSITIVE = ("mass", "thrust_coefficient", "arm_length", "base_link_length", "li
              "physics_step", "payload_mass", "payload_radius")
 
 
-def _number(value: Any, name: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise PlantParameterError(f"{name}: expected a number, got {value!r}")
-    value = float(value)
-    if not math.isfinite(value):
-        raise PlantParameterError(f"{name}: must be finite, got {value!r}")
-    return value
-
-
 def _numbers(value: Any, name: str, count: int) -> tuple:
-    if isinstance(value, (str, bytes)) or not hasattr(value, "__len__") or len(value) != count:
-        raise PlantParameterError(f"{name}: expected a list of {count} numbers, got {value!r}")
-    return tuple(_number(v, f"{name}[{i}]") for i, v in enumerate(value))
+    return finite_numbers(value, name, count, PlantParameterError)
 
 
 def validate_inertia(value: Any, name: str, allow_singular: bool = False) -> np.ndarray:
@@ -116,12 +105,8 @@ def validate_inertia(value: Any, name: str, allow_singular: bool = False) -> np.
 def _validated(p: PlantParams) -> dict:
     out = {}
     for name in _NON_NEGATIVE + _POSITIVE:
-        value = _number(getattr(p, name), name)
-        if name in _POSITIVE and value <= 0.0:
-            raise PlantParameterError(f"{name}: must be > 0, got {value!r}")
-        if value < 0.0:
-            raise PlantParameterError(f"{name}: must be >= 0, got {value!r}")
-        out[name] = value
+        out[name] = finite_number(getattr(p, name), name, PlantParameterError, positive=name in _POSITIVE,
+                                  minimum=0.0)
     out["inertia"] = tuple(tuple(float(x) for x in row) for row in validate_inertia(p.inertia, "inertia"))
     for name in ("link_lengths", "link_masses"):
         values = _numbers(getattr(p, name), name, 2)
@@ -170,6 +155,6 @@ def load_plant_params(path_or_mapping: Union[str, os.PathLike, Mapping[str, Any]
     """
     if isinstance(path_or_mapping, Mapping):
         return plant_params_from_mapping(path_or_mapping)
-    path = os.fspath(path_or_mapping) if path_or_mapping is not None else config_file("plant.yaml")
+    path = os.fspath(path_or_mapping) if path_or_mapping is not None else config_file("quadmanip_sim", "plant.yaml")
     data = read_yaml(path, PlantParameterError)
     return plant_params_from_mapping(data, source=path)

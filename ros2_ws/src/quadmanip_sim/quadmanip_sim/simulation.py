@@ -14,11 +14,9 @@ import dataclasses
 import math
 from typing import List, Optional, Sequence, Tuple
 
+from quadmanip_common.protocol import DEFAULT_PERIOD_NS, PICK, PLACE
 from quadmanip_sim.payload import Payload
 from quadmanip_sim.plant import InitialState, Observation, Plant
-
-PICK = "pick"
-PLACE = "place"
 
 # The run ends at the first state tipped this far in roll or pitch: no law of the paper recovers a
 # flipped quadrotor, and the ZYX Euler coordinates of the plant are singular at |theta| = 90 degrees.
@@ -73,9 +71,9 @@ class ScheduledPayloadEvent:
 
 
 class Simulation:
-    """A plant stepped at a fixed period of period_ns nanoseconds (default 500 Hz)."""
+    """A plant stepped at a fixed period of period_ns nanoseconds (default DEFAULT_PERIOD_NS, 500 Hz)."""
 
-    def __init__(self, plant: Plant, period_ns: int = 2_000_000) -> None:
+    def __init__(self, plant: Plant, period_ns: int = DEFAULT_PERIOD_NS) -> None:
         _check_period(period_ns)
         self.plant = plant
         self.period_ns = period_ns

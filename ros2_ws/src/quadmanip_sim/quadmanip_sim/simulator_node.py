@@ -23,27 +23,23 @@ from quadmanip_msgs.msg import ActuatorCommand, PayloadEvent, State
 from nav_msgs.msg import Odometry
 from rclpy.clock import Clock as RosClock, ClockType
 from rclpy.node import Node
-from rclpy.qos import QoSDurabilityPolicy, QoSHistoryPolicy, QoSProfile, QoSReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_srvs.srv import Trigger
 
+from quadmanip_common.node_runtime import PublishCounts, run_node
+from quadmanip_common.protocol import EXIT_LOCKSTEP_TIMEOUT, EXIT_VEHICLE_LOST
+from quadmanip_common.qos import LATCHED_EVENTS_QOS, STREAM_QOS
+from quadmanip_common.wire import COMMAND, CdrError
 from quadmanip_sim.command_check import ProblemThrottle, command_problem, payload_event_problem
 from quadmanip_sim.node_parameters import declare_simulator_parameters
 from quadmanip_sim.params import load_plant_params
 from quadmanip_sim.payload import Payload, PayloadError
 from quadmanip_sim.plant import Plant, PlantDivergedError
-from quadmanip_sim.node_runtime import PublishCounts, run_node
 from quadmanip_sim.simulation import ScheduledPayloadEvent, Simulation, SimulationError, due_step, vehicle_lost
-from quadmanip_sim.state_messages import COMMAND, CdrError, clock_bytes, joint_state_message, odometry_message, state_bytes
+from quadmanip_sim.state_messages import clock_bytes, joint_state_message, odometry_message, state_bytes
 
-STREAM_QOS = QoSProfile(depth=100, reliability=QoSReliabilityPolicy.RELIABLE,
-                        history=QoSHistoryPolicy.KEEP_LAST, durability=QoSDurabilityPolicy.VOLATILE)
-EVENT_QOS = QoSProfile(depth=50, reliability=QoSReliabilityPolicy.RELIABLE,
-                       history=QoSHistoryPolicy.KEEP_LAST, durability=QoSDurabilityPolicy.TRANSIENT_LOCAL)
 WARN_THROTTLE_S = 1.0
-EXIT_LOCKSTEP_TIMEOUT = 3  # exit code when the lockstep watchdog stopped the run (on_lockstep_timeout=stop)
-EXIT_VEHICLE_LOST = 4  # exit code when the run ended because the vehicle was lost (not a node failure)
 LOST_EXIT_DELAY_S = 1.0  # wall s between losing the vehicle and exiting, so the last state is delivered
 
 
@@ -75,9 +71,9 @@ class SimulatorNode(Node):
         self.state_pub = self.create_publisher(State, "state", STREAM_QOS)
         self.odom_pub = self.create_publisher(Odometry, "odom", STREAM_QOS)
         self.joint_pub = self.create_publisher(JointState, "joint_states", STREAM_QOS)
-        # raw: CDR bytes, decoded with state_messages.COMMAND (no rclpy message object per step)
+        # raw: CDR bytes, decoded with quadmanip_common.wire.COMMAND (no rclpy message object per step)
         self.create_subscription(ActuatorCommand, "command", self.on_command_bytes, STREAM_QOS, raw=True)
-        self.create_subscription(PayloadEvent, "payload_event", self.on_payload_event, EVENT_QOS)
+        self.create_subscription(PayloadEvent, "payload_event", self.on_payload_event, LATCHED_EVENTS_QOS)
         self.create_service(Trigger, "~/reset", self.on_reset)
 
         self.started = False

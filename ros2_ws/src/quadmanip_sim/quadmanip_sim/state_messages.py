@@ -3,7 +3,7 @@
 Node-side helpers: they build messages but import no rclpy. State, Clock and
 ActuatorCommand go over the wire every step, so the simulator node encodes
 and decodes them with :class:`quadmanip_msgs.cdr.MessageCodec` (bytes, no
-rclpy message objects; docs/BENCHMARKS.md, "Third pass"); Odometry and
+rclpy message objects; docs/BENCHMARKS.md); Odometry and
 JointState, for standard tools and sent one step in ten, stay rosidl
 messages.
 """
@@ -14,41 +14,33 @@ import math
 
 from builtin_interfaces.msg import Time
 from nav_msgs.msg import Odometry
-from quadmanip_msgs.cdr import CdrError, MessageCodec  # noqa: F401 (CdrError: what decode raises)
-from quadmanip_msgs.msg import ActuatorCommand, State
-from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
+
+from quadmanip_common.protocol import stamp_parts
+from quadmanip_common.wire import CLOCK, STATE, Header, stamp_value
 
 WORLD_FRAME = "world"
 BODY_FRAME = "base_link"
 JOINT_NAMES = ("joint1", "joint2")
 
-STATE = MessageCodec(State)
-CLOCK = MessageCodec(Clock)
-COMMAND = MessageCodec(ActuatorCommand)
-_Header = type(STATE.default.header)
-_Time = type(STATE.default.header.stamp)
 _OBSERVED_FIELDS = STATE.value_type._fields[2:]  # after header and step: the Observation's fields, in order
 
 
-def stamp_from_ns(time_ns: int) -> Time:
-    return Time(sec=time_ns // 1_000_000_000, nanosec=time_ns % 1_000_000_000)
+def stamp_message(time_ns: int) -> Time:
+    """builtin_interfaces/Time of ``time_ns`` as an rclpy message (``wire.stamp_value`` builds the codec value)."""
+    sec, nanosec = stamp_parts(time_ns)
+    return Time(sec=sec, nanosec=nanosec)
 
 
 def state_bytes(step: int, time_ns: int, observation) -> bytes:
     """State k on the wire: CDR bytes, to publish as they are (``rclpy.serialization.deserialize_message``
     turns them into a ``quadmanip_msgs/State`` where an object is wanted)."""
-    return STATE.encode(STATE.value_type(_Header(_stamp_value(time_ns), WORLD_FRAME), step,
+    return STATE.encode(STATE.value_type(Header(stamp_value(time_ns), WORLD_FRAME), step,
                                          *[getattr(observation, name) for name in _OBSERVED_FIELDS]))
 
 
 def clock_bytes(time_ns: int) -> bytes:
-    return CLOCK.encode(CLOCK.value_type(_stamp_value(time_ns)))
-
-
-def _stamp_value(time_ns: int):
-    """builtin_interfaces/Time as a codec value (stamp_from_ns builds the rclpy message)."""
-    return _Time(time_ns // 1_000_000_000, time_ns % 1_000_000_000)
+    return CLOCK.encode(CLOCK.value_type(stamp_value(time_ns)))
 
 
 def _quaternion_zyx(phi: float, theta: float, psi: float):
@@ -63,7 +55,7 @@ def _quaternion_zyx(phi: float, theta: float, psi: float):
 def odometry_message(time_ns: int, observation) -> Odometry:
     """Body pose in the world frame; twist in the body frame, as nav_msgs/Odometry specifies."""
     msg = Odometry()
-    msg.header.stamp = stamp_from_ns(time_ns)
+    msg.header.stamp = stamp_message(time_ns)
     msg.header.frame_id = WORLD_FRAME
     msg.child_frame_id = BODY_FRAME
     pose = msg.pose.pose
@@ -86,7 +78,7 @@ def odometry_message(time_ns: int, observation) -> Odometry:
 
 def joint_state_message(time_ns: int, observation) -> JointState:
     msg = JointState()
-    msg.header.stamp = stamp_from_ns(time_ns)
+    msg.header.stamp = stamp_message(time_ns)
     msg.name = list(JOINT_NAMES)
     msg.position = list(observation.joint_position)
     msg.velocity = list(observation.joint_velocity)

@@ -3,7 +3,7 @@
 # is held at 0 for 5 s; no payload events. A controller that cannot hold this
 # has a sign or gain error; the graph that cannot run it has a plumbing error.
 #
-# Schema (full description in quadmanip_control/scenario.py): duration_s;
+# Schema (full description in quadmanip_control.reference.scenario): duration_s;
 # channels.<name>.segments = list of {t0, t1, to} quintic segments; a channel
 # not listed, or with no segments, holds its initial value; events = list of
 # {time_s, kind: pick|place, ...}; initial_state defaults to zeros.

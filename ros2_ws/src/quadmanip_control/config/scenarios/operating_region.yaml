@@ -26,7 +26,7 @@
 # link 1 points along body +y. The model has no collision: link 1 passes
 # through the space of the body, as in the paper's joint-space test.
 #
-# Schema (full description in quadmanip_control/scenario.py): duration_s;
+# Schema (full description in quadmanip_control.reference.scenario): duration_s;
 # channels.<name>.segments = list of {t0, t1, to} quintic segments (optional
 # from, velocities, accelerations); a channel not listed holds its initial
 # value; events = list of {time_s, kind, ...}; initial_state defaults to zeros.

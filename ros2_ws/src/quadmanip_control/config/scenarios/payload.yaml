@@ -6,7 +6,7 @@
 # The paper gives no centre of mass or inertia for the payload: it is taken
 # at the gripper, (0, 0, -L2) in the link-2 frame, as a small solid sphere.
 #
-# Schema (full description in quadmanip_control/scenario.py): duration_s;
+# Schema (full description in quadmanip_control.reference.scenario): duration_s;
 # channels.<X|Y|Z|psi|theta1|theta2>.segments = list of {t0, t1, to} quintic
 # segments (optional from, velocities [start, end], accelerations [start,
 # end]; default rest-to-rest from the value held before); a channel not listed
@@ -38,7 +38,7 @@ events:
   - time_s: 20.0                       # s, paper section VI
     kind: pick
     mass: 0.1                          # kg, 100 g (paper section VI)
-    center_of_mass: [0.0, 0.0, -0.15]  # m, link-2 frame: at the gripper, L2 = 0.15 m (DESIGN.md baseline)
+    center_of_mass: [0.0, 0.0, -0.15]  # m, link-2 frame: at the gripper, L2 = 0.15 m (baseline, docs/MODEL.md)
     inertia: [1.6e-5, 1.6e-5, 1.6e-5]  # kg m^2, solid sphere r = 0.02 m: 2/5 m r^2 (assumption)
   - time_s: 40.0                       # s, paper section VI
     kind: place

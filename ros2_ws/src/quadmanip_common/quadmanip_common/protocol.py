@@ -1,0 +1,34 @@
+"""The graph's shared constants: the default period, payload event kinds, exit codes, stamps.
+
+Every node and the in-process runner step at ``period_ns`` nanoseconds; step
+k has sim time ``k * period_ns`` (docs/ARCHITECTURE.md, "Time and stepping").
+"""
+
+from __future__ import annotations
+
+from typing import Tuple
+
+DEFAULT_PERIOD_NS = 2_000_000  # 2 ms: the simulator's default step (500 Hz)
+DEFAULT_PERIOD_S = DEFAULT_PERIOD_NS / 1e9
+DEFAULT_PUBLISH_RATE_HZ = 1e9 / DEFAULT_PERIOD_NS
+
+# Payload event kinds, as scenarios name them (quadmanip_msgs/PayloadEvent carries them as PICK / PLACE codes).
+PICK = "pick"
+PLACE = "place"
+EVENT_KINDS = (PICK, PLACE)
+
+# Exit codes of the node executables, which the launcher reads.
+EXIT_CONFIGURATION_ERROR = 2  # a bad parameter, config file or scenario at start-up
+EXIT_LOCKSTEP_TIMEOUT = 3  # the simulator's watchdog stopped a lockstep run: no command came
+EXIT_VEHICLE_LOST = 4  # the simulator ended the run because the vehicle was lost: an end, not a failure
+
+NS_PER_S = 1_000_000_000
+
+
+def stamp_parts(time_ns: int) -> Tuple[int, int]:
+    """(sec, nanosec) of a builtin_interfaces/Time for ``time_ns`` >= 0."""
+    return time_ns // NS_PER_S, time_ns % NS_PER_S
+
+
+def time_ns_from_stamp(sec: int, nanosec: int) -> int:
+    return sec * NS_PER_S + nanosec

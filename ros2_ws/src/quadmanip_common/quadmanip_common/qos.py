@@ -1,0 +1,29 @@
+"""The QoS profiles of the graph's topics, one definition each.
+
+- ``STREAM_QOS``: the per-step streams (``state``, ``setpoint``, ``command``,
+  ``controller_status``, ``/clock``, ``odom``, ``joint_states``): reliable,
+  volatile, the last 100 samples.
+- ``LATCHED_EVENTS_QOS``: ``payload_event``: reliable, transient-local, depth
+  50, so a late-joining simulator (or recorder) still gets every event.
+- ``LATCHED_STATUS_QOS``: ``scenario_status``: transient-local, only the last.
+- ``RECORDER_QOS``: what the recorder asks of the streams: reliable with a
+  deep queue, so a burst does not overflow it.
+- ``MONITOR_CLOCK_QOS``: the launcher's look at ``/clock``: best effort, the last only.
+"""
+
+from __future__ import annotations
+
+from rclpy.qos import QoSDurabilityPolicy, QoSHistoryPolicy, QoSProfile, QoSReliabilityPolicy
+
+STREAM_QOS = QoSProfile(depth=100, history=QoSHistoryPolicy.KEEP_LAST, reliability=QoSReliabilityPolicy.RELIABLE,
+                        durability=QoSDurabilityPolicy.VOLATILE)
+LATCHED_EVENTS_QOS = QoSProfile(depth=50, history=QoSHistoryPolicy.KEEP_LAST,
+                                reliability=QoSReliabilityPolicy.RELIABLE,
+                                durability=QoSDurabilityPolicy.TRANSIENT_LOCAL)
+LATCHED_STATUS_QOS = QoSProfile(depth=1, history=QoSHistoryPolicy.KEEP_LAST,
+                                reliability=QoSReliabilityPolicy.RELIABLE,
+                                durability=QoSDurabilityPolicy.TRANSIENT_LOCAL)
+RECORDER_QOS = QoSProfile(depth=1000, history=QoSHistoryPolicy.KEEP_LAST, reliability=QoSReliabilityPolicy.RELIABLE,
+                          durability=QoSDurabilityPolicy.VOLATILE)
+MONITOR_CLOCK_QOS = QoSProfile(depth=1, history=QoSHistoryPolicy.KEEP_LAST,
+                               reliability=QoSReliabilityPolicy.BEST_EFFORT)

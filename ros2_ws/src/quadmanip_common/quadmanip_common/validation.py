@@ -1,0 +1,51 @@
+"""Number checks for configuration files, parameters and messages, with errors that name the key."""
+
+from __future__ import annotations
+
+import math
+import numbers
+from typing import Any, Optional
+
+
+def number_problem(value: Any) -> Optional[str]:
+    """What is wrong with ``value`` as a finite real number, or None if nothing is.
+
+    Booleans are refused (YAML's ``yes`` is not 1). A string that Python reads as
+    a number gets a hint: YAML 1.1 reads ``1e3`` (no dot) as text.
+    """
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        hint = ""
+        if isinstance(value, str) and "e" in value.lower() and value.lower().lstrip("+-") not in ("inf", "nan"):
+            try:
+                float(value)
+                hint = " (YAML 1.1 reads a number like 1e3 without a dot as text: write 1.0e3)"
+            except ValueError:
+                pass
+        return f"expected a number, got {type(value).__name__} {value!r}{hint}"
+    if not math.isfinite(value):
+        return f"must be finite, got {float(value)!r}"
+    return None
+
+
+def finite_number(value: Any, name: str, error: type = ValueError, *, minimum: Optional[float] = None,
+                  positive: bool = False) -> float:
+    """``value`` as a float, or ``error("<name>: <rule broken>")``.
+
+    ``positive`` requires > 0, ``minimum`` requires >= minimum.
+    """
+    problem = number_problem(value)
+    if problem is not None:
+        raise error(f"{name}: {problem}")
+    value = float(value)
+    if positive and not value > 0.0:
+        raise error(f"{name}: must be > 0, got {value!r}")
+    if minimum is not None and not value >= minimum:
+        raise error(f"{name}: must be >= {minimum:g}, got {value!r}")
+    return value
+
+
+def finite_numbers(value: Any, name: str, count: int, error: type = ValueError) -> tuple:
+    """A sequence of exactly ``count`` finite numbers, as a tuple of floats."""
+    if isinstance(value, (str, bytes)) or not hasattr(value, "__len__") or len(value) != count:
+        raise error(f"{name}: expected a list of {count} numbers, got {value!r}")
+    return tuple(finite_number(v, f"{name}[{i}]", error) for i, v in enumerate(value))

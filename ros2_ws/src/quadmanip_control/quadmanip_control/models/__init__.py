@@ -1,0 +1,1 @@
+"""What a controller believes about the vehicle: the nominal vehicle (no payload), its arm, the mixer."""

@@ -1,0 +1,1 @@
+"""The controller and trajectory nodes: thin shells converting messages and parameters for the cores."""

@@ -1,0 +1,281 @@
+"""The node shell every control law runs in (fbl_controller, dflc_controller, fmrlc_controller).
+
+In: ``state`` (quadmanip_msgs/State), ``setpoint`` (quadmanip_msgs/Setpoint).
+Out: ``command`` (quadmanip_msgs/ActuatorCommand) answering the state's step,
+``controller_status`` (quadmanip_msgs/ControllerStatus).
+
+The law runs once per step, when both the state and the setpoint of that
+step are in hand, so in lockstep the answer is a function of exactly those
+two messages. A re-sent state already answered gets the same command again
+(the law is not run twice). If the setpoint of a waiting state has not come
+within ``setpoint_timeout_s`` wall seconds, or a setpoint is invalid, the
+last valid setpoint is held, with a warning; before any valid setpoint the
+vehicle is held where it was first seen.
+"""
+
+from __future__ import annotations
+
+import math
+import random
+import time
+from typing import Callable, Dict, Optional
+
+from quadmanip_msgs.msg import ActuatorCommand, ControllerStatus, Setpoint, State
+from rcl_interfaces.msg import ParameterDescriptor
+from rclpy.clock import Clock, ClockType
+from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
+from rclpy.node import Node
+
+from quadmanip_common.node_runtime import PublishCounts, run_node
+from quadmanip_common.protocol import DEFAULT_PERIOD_S, time_ns_from_stamp
+from quadmanip_common.qos import STREAM_QOS
+from quadmanip_common.wire import COMMAND, CONTROLLER_STATUS, SETPOINT, STATE, CdrError
+from quadmanip_control.interfaces import Controller, ControlOutput, Measurement, Reference
+from quadmanip_control.laws.registry import make_controller, warm_up
+from quadmanip_control.models.vehicle import load_nominal_vehicle
+WARN_THROTTLE_S = 1.0
+_MEASURED_FIELDS = ("position", "velocity", "euler", "euler_rates", "body_rates", "joint_position", "joint_velocity")
+_SETPOINT_FIELDS = ("position", "velocity", "acceleration", "jerk", "snap")
+
+# A factory builds the law from (config path or None, NominalVehicle, period_s).
+ControllerFactory = Callable[[Optional[str], object, float], Controller]
+
+
+def time_of(stamp) -> float:
+    """Sim time of a stamp, computed exactly as the simulator and the runner do: ns / 1e9."""
+    return time_ns_from_stamp(stamp.sec, stamp.nanosec) / 1e9
+
+
+def measurement_from_state(msg) -> Measurement:
+    """A decoded State (wire.STATE): its arrays are tuples of Python floats, as the laws get them in process."""
+    return Measurement(t=time_of(msg.header.stamp), **{f: getattr(msg, f) for f in _MEASURED_FIELDS})
+
+
+def state_problem(msg) -> Optional[str]:
+    for field in _MEASURED_FIELDS:
+        values = getattr(msg, field)
+        if not all(map(math.isfinite, values)):
+            return f"state field {field} is not finite: {[float(v) for v in values]}"
+    return None
+
+
+def reference_from_setpoint(msg) -> Reference:
+    """A decoded Setpoint (wire.SETPOINT)."""
+    return Reference(**{f: getattr(msg, f) for f in _SETPOINT_FIELDS})
+
+
+def setpoint_problem(msg) -> Optional[str]:
+    for field in _SETPOINT_FIELDS:
+        values = getattr(msg, field)
+        if len(values) != 6 or not all(map(math.isfinite, values)):
+            return f"setpoint field {field} must be 6 finite numbers, got {[float(v) for v in values]}"
+    return None
+
+
+def hold_reference(measurement: Measurement) -> Reference:
+    """Stay where the vehicle is: X Y Z psi theta1 theta2 at rest."""
+    position = (*measurement.position, measurement.euler[2], *measurement.joint_position)
+    zeros = (0.0,) * 6
+    return Reference(position, zeros, zeros, zeros, zeros)
+
+
+def command_value(header, step: int, controller: str, output: ControlOutput):
+    """The ActuatorCommand answering ``step``, as a wire.COMMAND value."""
+    return COMMAND.value_type(header=header, step=step, rotor_speeds=tuple(map(float, output.rotor_speeds)),
+                              joint_torques=tuple(map(float, output.joint_torques)), controller=controller)
+
+
+def status_value(header, step: int, controller: str, output: ControlOutput):
+    """The ControllerStatus of an update, as a wire.CONTROLLER_STATUS value."""
+    status = output.status
+    channels = list(status.channels.values())
+    return CONTROLLER_STATUS.value_type(
+        header=header, step=step, controller=controller, channels=tuple(status.channels),
+        error=[c.error for c in channels], output=[c.output for c in channels],
+        g_e=[c.g_e for c in channels], g_c=[c.g_c for c in channels],
+        reference_model_output=[c.reference_model_output for c in channels],
+        y_e=[c.y_e for c in channels], p=[c.p for c in channels],
+        requested_wrench=tuple(map(float, status.requested_wrench)),
+        achieved_wrench=tuple(map(float, status.achieved_wrench)),
+        mixer_saturated=bool(status.mixer_saturated), mixer_action=status.mixer_action)
+
+
+class ControllerNode(Node):
+    def __init__(self, law_name: str, factory: ControllerFactory):
+        super().__init__(f"{law_name}_controller")
+        try:
+            config, vehicle_config, period_s, fault_seed = self.declare_parameters_checked(law_name)
+        except (InvalidParameterTypeException, InvalidParameterValueException) as error:
+            raise ValueError(f"parameter of the wrong type or value: {error}") from None
+        self.published = PublishCounts()
+        self.controller = factory(config or None, load_nominal_vehicle(vehicle_config or None), period_s)
+        warm_up(self.controller)
+        self._setup(fault_seed, period_s)
+
+    def declare_parameters_checked(self, law_name: str):
+        """Declare every parameter; a wrong type raises rclpy's exception (turned into a ValueError above)."""
+        config = self.declare_parameter("config", "", ParameterDescriptor(
+            description=f"path of the {law_name} gains YAML; empty = the installed config/{law_name}.yaml")).value
+        vehicle_config = self.declare_parameter("vehicle_config", "", ParameterDescriptor(
+            description="path of the nominal vehicle YAML; empty = the installed config/nominal_vehicle.yaml")).value
+        period_s = self.declare_parameter("period_s", DEFAULT_PERIOD_S, ParameterDescriptor(
+            description="control period, s: must equal the simulator's publish period")).value
+        self.setpoint_timeout_s = self.declare_parameter("setpoint_timeout_s", 1.0, ParameterDescriptor(
+            description="wall s a state waits for its setpoint before the last valid one is held")).value
+        self.stats_file = self.declare_parameter("stats_file", "", ParameterDescriptor(
+            description="optional JSON file for the per-topic publish counts written at shutdown")).value
+        # Test-only fault injection (issue 10; `quadmanip run --drop-commands/--command-delay`): off by default.
+        self.fault_drop_probability = self.declare_parameter("fault_drop_probability", 0.0, ParameterDescriptor(
+            description="TEST-ONLY fault injection: fraction of commands not published (0 = none), 0..1")).value
+        fault_seed = self.declare_parameter("fault_seed", 0, ParameterDescriptor(
+            description="TEST-ONLY: seed of the drop draws, so a faulty run is repeatable")).value
+        self.fault_command_delay_s = self.declare_parameter("fault_command_delay_s", 0.0, ParameterDescriptor(
+            description="TEST-ONLY fault injection: wall seconds each command is held back before publishing")).value
+        if not 0.0 <= self.fault_drop_probability <= 1.0:  # refuses NaN too
+            raise ValueError("parameter fault_drop_probability: must be in [0, 1], "
+                             f"got {self.fault_drop_probability!r}")
+        if not (math.isfinite(self.fault_command_delay_s) and self.fault_command_delay_s >= 0.0):
+            raise ValueError(f"parameter fault_command_delay_s: must be a finite number >= 0 s, "
+                             f"got {self.fault_command_delay_s!r}")
+        self.fault_rng = random.Random(fault_seed)
+        self.dropped_steps = 0
+        if not (math.isfinite(period_s) and period_s > 0.0):
+            raise ValueError(f"parameter period_s: must be a finite number > 0 s, got {period_s!r}")
+        if not (math.isfinite(self.setpoint_timeout_s) and self.setpoint_timeout_s > 0.0):
+            raise ValueError(f"parameter setpoint_timeout_s: must be a finite number > 0 s, "
+                             f"got {self.setpoint_timeout_s!r}")
+        return config, vehicle_config, period_s, fault_seed
+
+    def _setup(self, fault_seed: int, period_s: float) -> None:
+        self.states: Dict[int, tuple] = {}  # decoded State values by step
+        self.setpoints: Dict[int, tuple] = {}  # decoded Setpoint values by step
+        self.last_answered: Optional[int] = None
+        self.last_command: Optional[tuple] = None  # the COMMAND value last sent
+        self.held_reference: Optional[Reference] = None
+        self.steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self.state_arrival: Dict[int, int] = {}
+        self.command_pub = self.create_publisher(ActuatorCommand, "command", STREAM_QOS)
+        self.status_pub = self.create_publisher(ControllerStatus, "controller_status", STREAM_QOS)
+        # raw: the callbacks get CDR bytes and decode them with wire's codecs (no rclpy message objects)
+        self.create_subscription(State, "state", self.on_state_bytes, STREAM_QOS, raw=True)
+        self.create_subscription(Setpoint, "setpoint", self.on_setpoint_bytes, STREAM_QOS, raw=True)
+        self.create_timer(0.05, self.check_setpoint_timeout, clock=self.steady)
+        if self.fault_drop_probability > 0.0 or self.fault_command_delay_s > 0.0:
+            self.get_logger().warning(f"FAULT INJECTION (test only): drop probability {self.fault_drop_probability}"
+                                      f" (seed {fault_seed}), command delay {self.fault_command_delay_s} s")
+        self.get_logger().info(f"{self.controller.name} controller up, period {period_s} s")
+
+    def send_command(self, command) -> bool:
+        """Publish a command, unless a test-only fault drops or delays it; False when dropped."""
+        if self.fault_drop_probability > 0.0 and self.fault_rng.random() < self.fault_drop_probability:
+            self.dropped_steps += 1
+            self.get_logger().warning(f"FAULT INJECTION: dropped the command for step {command.step} "
+                                      f"({self.dropped_steps} so far)", throttle_duration_sec=WARN_THROTTLE_S)
+            return False
+        if self.fault_command_delay_s > 0.0:
+            # blocking on purpose: the node answers nothing else meanwhile, so commands reach the simulator
+            # S late and at most 1/S per wall second (what a stalled or overloaded controller looks like)
+            time.sleep(self.fault_command_delay_s)
+        self.published.publish(self.command_pub, COMMAND.encode(command))
+        return True
+
+    def on_state_bytes(self, data: bytes) -> None:
+        try:
+            msg = STATE.decode(data)
+        except CdrError as error:
+            self.get_logger().warning(f"ignored a state: {error}", throttle_duration_sec=WARN_THROTTLE_S)
+            return
+        self.on_state(msg)
+
+    def on_setpoint_bytes(self, data: bytes) -> None:
+        try:
+            msg = SETPOINT.decode(data)
+        except CdrError as error:
+            self.get_logger().warning(f"ignored a setpoint: {error}", throttle_duration_sec=WARN_THROTTLE_S)
+            return
+        self.on_setpoint(msg)
+
+    def on_state(self, msg) -> None:
+        if self.last_answered is not None and msg.step == 0 and self.last_answered > 0:
+            self.get_logger().info("simulator restarted at step 0: controller reset")
+            self.controller.reset()
+            self.last_answered, self.states, self.setpoints = None, {}, {}
+        if self.last_answered is not None and msg.step <= self.last_answered:
+            if msg.step == self.last_answered and self.last_command is not None:
+                self.send_command(self.last_command)  # a re-sent state: same answer (a dropped one stays dropped)
+            return
+        problem = state_problem(msg)
+        if problem:
+            self.get_logger().warning(f"ignored state {msg.step}: {problem}", throttle_duration_sec=WARN_THROTTLE_S)
+            return
+        self.states[msg.step] = msg
+        self.state_arrival[msg.step] = time.monotonic_ns()  # steady, without building an rclpy Time each step
+        self.answer(msg.step)
+
+    def on_setpoint(self, msg) -> None:
+        problem = setpoint_problem(msg)
+        if problem:
+            self.get_logger().warning(f"invalid setpoint for step {msg.step}, holding the last valid one: "
+                                      f"{problem}", throttle_duration_sec=WARN_THROTTLE_S)
+            if msg.step in self.states:
+                self.answer(msg.step, use_held=True)
+            return
+        if self.last_answered is not None and msg.step <= self.last_answered:
+            return
+        self.setpoints[msg.step] = msg
+        self.answer(msg.step)
+
+    def check_setpoint_timeout(self) -> None:
+        now = time.monotonic_ns()
+        for step in sorted(self.states):
+            if (now - self.state_arrival.get(step, now)) / 1e9 >= self.setpoint_timeout_s:
+                self.get_logger().warning(f"no setpoint for step {step} within {self.setpoint_timeout_s} s: "
+                                          "holding the last valid one", throttle_duration_sec=WARN_THROTTLE_S)
+                self.answer(step, use_held=True)
+
+    def answer(self, step: int, use_held: bool = False) -> None:
+        state = self.states.get(step)
+        setpoint = self.setpoints.get(step)
+        if setpoint is not None and state is not None and setpoint.header.stamp != state.header.stamp:
+            self.get_logger().warning(f"setpoint for step {step} has another stamp than the state; waiting for "
+                                      "the right one", throttle_duration_sec=WARN_THROTTLE_S)
+            setpoint = None
+        if state is None or (setpoint is None and not use_held):
+            return
+        measurement = measurement_from_state(state)
+        if setpoint is not None:
+            self.held_reference = reference_from_setpoint(setpoint)
+        elif self.held_reference is None:
+            self.held_reference = hold_reference(measurement)
+        output = self.controller.update(measurement, self.held_reference)
+        command = command_value(state.header, step, self.controller.name, output)
+        sent = self.send_command(command)
+        self.published.publish(self.status_pub, CONTROLLER_STATUS.encode(
+            status_value(state.header, step, self.controller.name, output)))
+        self.last_answered, self.last_command = step, (command if sent else None)
+        for buffer in (self.states, self.setpoints, self.state_arrival):
+            for old in [k for k in buffer if k <= step]:
+                del buffer[old]
+
+
+def run(law_name: str, factory: ControllerFactory) -> None:
+    """main() of a controller executable."""
+    run_node(f"{law_name}_controller", lambda: ControllerNode(law_name, factory),
+             at_exit=lambda node: node.published.write(node.stats_file))
+
+
+def run_law(name: str) -> None:
+    """main() of the executable of a built-in law: ``<name>_controller``."""
+    run(name, lambda config, vehicle, period_s: make_controller(name, config, vehicle, period_s))
+
+
+def fbl_main() -> None:
+    run_law("fbl")
+
+
+def dflc_main() -> None:
+    run_law("dflc")
+
+
+def fmrlc_main() -> None:
+    run_law("fmrlc")

@@ -1,0 +1,137 @@
+"""The trajectory node: a scenario's setpoints and payload events, on sim time.
+
+Each ``setpoint`` is sampled at a state's exact sim time and carries its step,
+so in lockstep the controller answering state k uses the setpoint of t_k
+(deterministic, not "latest received"). On state k the node publishes the
+setpoint of step k + 1 as well (t_{k+1} = (k + 1) period, ``period_s``): the
+controller then holds it before State k + 1 arrives, and the trajectory node
+is off the lockstep critical path (simulator -> controller -> simulator).
+Setpoint k itself is published on state k only when it was not sent ahead:
+look-ahead starts once a state k > 0 shows stamp = k x period, and stops for
+good, with an error, at a state that does not (the controller also checks
+that a setpoint's stamp equals its state's before using it). Each payload event is published once on ``payload_event``,
+``event_lead_s`` of sim time before it is due, with reliable transient-local
+QoS (depth 50) so a late-joining simulator still receives it; the simulator
+applies it at the first step with t >= its time. ``scenario_status``
+(reliable, transient-local, depth 1) announces ``complete: true`` once sim
+time reaches the scenario's duration: runners stop then.
+"""
+
+from __future__ import annotations
+
+import math
+
+from builtin_interfaces.msg import Time
+from quadmanip_msgs.msg import PayloadEvent, ScenarioStatus, Setpoint, State
+from rcl_interfaces.msg import ParameterDescriptor
+from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
+from rclpy.node import Node
+
+from quadmanip_common.node_runtime import PublishCounts, run_node
+from quadmanip_common.protocol import DEFAULT_PERIOD_S, PICK, time_ns_from_stamp
+from quadmanip_common.qos import LATCHED_EVENTS_QOS, LATCHED_STATUS_QOS, STREAM_QOS
+from quadmanip_common.wire import SCENARIO_STATUS, SETPOINT, STATE, CdrError, Header, stamp_value
+from quadmanip_control.reference.scenario import load_scenario
+
+
+def payload_event_message(event, stamp, step: int) -> PayloadEvent:
+    msg = PayloadEvent()
+    msg.header.stamp = Time(sec=stamp.sec, nanosec=stamp.nanosec)
+    msg.header.frame_id = "link2"
+    msg.step = step
+    msg.time = event.time_s
+    msg.event = PayloadEvent.PICK if event.kind == PICK else PayloadEvent.PLACE
+    msg.mass = event.mass
+    msg.center_of_mass = tuple(event.center_of_mass)
+    msg.inertia = [float(value) for row in event.inertia for value in row]
+    return msg
+
+
+class TrajectoryNode(Node):
+    def __init__(self):
+        super().__init__("trajectory")
+        try:
+            name = self.declare_parameter("scenario", "payload", ParameterDescriptor(
+                description="scenario name (config/scenarios/<name>.yaml) or path of a scenario YAML")).value
+            self.event_lead_s = self.declare_parameter("event_lead_s", 0.1, ParameterDescriptor(
+                description="s of sim time before its due time at which a payload event is published")).value
+            period_s = self.declare_parameter("period_s", DEFAULT_PERIOD_S, ParameterDescriptor(
+                description="the simulator's publish period, s (setpoints are sent one step ahead)")).value
+            self.stats_file = self.declare_parameter("stats_file", "", ParameterDescriptor(
+                description="optional JSON file for the per-topic publish counts written at shutdown")).value
+        except (InvalidParameterTypeException, InvalidParameterValueException) as error:
+            # a wrong type is a configuration error (exit 2, one line), not a crash
+            raise ValueError(f"parameter of the wrong type or value: {error}") from None
+        self.published = PublishCounts()
+        if not (isinstance(period_s, float) and math.isfinite(period_s) and period_s > 0.0):
+            raise ValueError(f"parameter period_s: must be a finite number > 0 s, got {period_s!r}")
+        self.period_ns = round(period_s * 1e9)
+        self.look_ahead = None  # True once a state k > 0 has stamp k x period_ns; False for good if one has not
+        self.sent_ahead_step = None  # the step whose setpoint was last published ahead
+        if not self.event_lead_s > 0.0:
+            raise ValueError(f"parameter event_lead_s: must be > 0 s, got {self.event_lead_s!r}")
+        self.scenario = load_scenario(name)
+        self.unpublished_events = list(self.scenario.events)
+        self.complete = False
+        self.setpoint_pub = self.create_publisher(Setpoint, "setpoint", STREAM_QOS)
+        self.event_pub = self.create_publisher(PayloadEvent, "payload_event", LATCHED_EVENTS_QOS)
+        self.status_pub = self.create_publisher(ScenarioStatus, "scenario_status", LATCHED_STATUS_QOS)
+        # raw: CDR bytes, decoded with wire.STATE (no rclpy message object per step)
+        self.create_subscription(State, "state", self.on_state_bytes, STREAM_QOS, raw=True)
+        self.publish_due_events(t=0.0, stamp=Time(), step=0)
+        self.get_logger().info(f"scenario '{self.scenario.name}' ({self.scenario.source}): "
+                               f"{self.scenario.duration_s} s, {len(self.scenario.events)} payload event(s)")
+
+    def publish_due_events(self, t: float, stamp, step: int) -> None:
+        while self.unpublished_events and self.unpublished_events[0].time_s - self.event_lead_s <= t:
+            event = self.unpublished_events.pop(0)
+            self.published.publish(self.event_pub, payload_event_message(event, stamp, step))
+            self.get_logger().info(f"published {event.kind} for t = {event.time_s} s")
+
+    def on_state_bytes(self, data: bytes) -> None:
+        try:
+            state = STATE.decode(data)
+        except CdrError as error:
+            self.get_logger().warning(f"ignored a state: {error}", throttle_duration_sec=1.0)
+            return
+        self.on_state(state)
+
+    def on_state(self, state) -> None:
+        """``state``: a decoded State (wire.STATE)."""
+        time_ns = time_ns_from_stamp(state.header.stamp.sec, state.header.stamp.nanosec)
+        t = time_ns / 1e9
+        if state.step > 0 and self.look_ahead is not False:  # step 0 fits any period: decide on the next
+            if time_ns == state.step * self.period_ns:
+                self.look_ahead = True
+            else:
+                self.look_ahead = False
+                self.get_logger().error(f"state {state.step} has stamp {time_ns} ns, not step x period_s "
+                                        f"({self.period_ns} ns): setpoints are no longer sent ahead; "
+                                        "set period_s to the simulator's period")
+        self.publish_due_events(t, state.header.stamp, state.step)
+        if not self.look_ahead or state.step != self.sent_ahead_step:
+            self.publish_setpoint(state.step, time_ns, state.header.frame_id)
+        if self.look_ahead:
+            self.publish_setpoint(state.step + 1, time_ns + self.period_ns, state.header.frame_id)
+            self.sent_ahead_step = state.step + 1
+        complete = t >= self.scenario.duration_s
+        if complete != self.complete or state.step == 0:
+            self.complete = complete
+            self.published.publish(self.status_pub, SCENARIO_STATUS.encode(SCENARIO_STATUS.value_type(
+                header=state.header, step=state.step, scenario=self.scenario.name,
+                duration=self.scenario.duration_s, complete=complete)))
+
+    def publish_setpoint(self, step: int, time_ns: int, frame_id: str) -> None:
+        """The setpoint of ``step``, sampled at t = time_ns / 1e9 (the state's time rule)."""
+        reference = self.scenario.reference(time_ns / 1e9)
+        self.published.publish(self.setpoint_pub, SETPOINT.encode(SETPOINT.value_type(
+            Header(stamp_value(time_ns), frame_id), step, reference.position, reference.velocity,
+            reference.acceleration, reference.jerk, reference.snap)))
+
+
+def main() -> None:
+    run_node("trajectory", TrajectoryNode, at_exit=lambda node: node.published.write(node.stats_file))
+
+
+if __name__ == "__main__":
+    main()
