@@ -36,7 +36,7 @@ def main() -> None:
     rng = np.random.default_rng(0)
     inputs = [(float(e), float(c)) for e, c in zip(rng.uniform(-1.2, 1.2, args.n), rng.uniform(-3.6, 3.6, args.n))]
     print(f"python {sys.version.split()[0]}, {args.n} inputs, best of {args.repeat}")
-    for mode in ("cog", "centre_average", "sum_cog"):
+    for mode in ("cog", "center_average", "sum_cog"):
         print(f"  3 sets, {mode:15s} {per_call_us(section_iv_engine(mode), inputs, args.repeat):6.2f} us/inference")
     eleven = TriangularPartition.uniform(11)
     engine = MamdaniPD(eleven, TriangularPartition.uniform(11, -3, 3), pd_rule_table(11, 11), 0.2, "cog")

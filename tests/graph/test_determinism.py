@@ -10,11 +10,11 @@ COLUMNS = ("position", "velocity", "euler", "euler_rates", "body_rates", "joint_
 
 
 def test_two_lockstep_runs_are_bitwise_identical(tmp_path):
-    from quadmanip_bringup.cli import run_one
+    from quadmanip_bringup.run import run_scenario
 
     # 3 s of `payload` with FMRLC, the law with the most internal state (learning, auto-tuning)
-    _metrics_a, first = run_one("payload", "fmrlc", str(tmp_path / "a"), duration_s=3.0, quiet=True)
-    _metrics_b, second = run_one("payload", "fmrlc", str(tmp_path / "b"), duration_s=3.0, quiet=True)
+    first = run_scenario("payload", "fmrlc", str(tmp_path / "a"), duration_s=3.0, quiet=True).series
+    second = run_scenario("payload", "fmrlc", str(tmp_path / "b"), duration_s=3.0, quiet=True).series
     n = min(len(first), len(second))
     assert n >= 1500
     assert np.array_equal(first.step[:n], second.step[:n])

@@ -25,14 +25,15 @@ COMPARED_COLUMNS = ("position", "velocity", "euler", "euler_rates", "body_rates"
 @pytest.fixture(scope="module")
 def graph_run(tmp_path_factory):
     """controller -> (out_dir, metrics, series); each controller's graph run happens once."""
-    from quadmanip_bringup.cli import run_one
+    from quadmanip_bringup.run import run_scenario
 
     cache = {}
 
     def get(controller):
         if controller not in cache:
             out_dir = str(tmp_path_factory.mktemp(f"graph-{controller}"))
-            metrics, series = run_one("payload", controller, out_dir, duration_s=DURATION_S, quiet=True)
+            outcome = run_scenario("payload", controller, out_dir, duration_s=DURATION_S, quiet=True)
+            metrics, series = outcome.metrics, outcome.series
             cache[controller] = (out_dir, metrics, series)
         return cache[controller]
 

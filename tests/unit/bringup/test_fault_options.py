@@ -4,7 +4,8 @@ import argparse
 
 import pytest
 
-from quadmanip_bringup.cli import FaultInjection, main, parse_kill
+from quadmanip_bringup.cli import main, parse_kill
+from quadmanip_bringup.run import FaultInjection
 from quadmanip_bringup.metrics import failure_entry
 
 

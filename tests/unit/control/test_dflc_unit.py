@@ -113,7 +113,7 @@ def test_joint_channels_and_torque_limit(dflc):
     assert out.joint_torques[0] > 0 and out.joint_torques[1] < 0
     out = dflc.update(measurement(joint_rates=(-2.0, 0.0)), reference())
     assert out.joint_torques[0] > 0
-    big = dict(yaml.safe_load(open(config_file("dflc.yaml"))))
+    big = dict(yaml.safe_load(open(config_file("quadmanip_control", "dflc.yaml"))))
     big["gain_sets"] = {"x": {c: [1.0, 1.0, 100.0] for c in FLC_CHANNELS}}
     big["use"] = "x"
     strong = DFLCController.from_mapping(big, vehicle=VEHICLE)
@@ -131,15 +131,15 @@ def test_saturating_request_is_reported(dflc):
 
 
 def test_defuzzification_option(dflc):
-    base = dict(yaml.safe_load(open(config_file("dflc.yaml"))))
-    base["defuzzification"] = "centre_average"
+    base = dict(yaml.safe_load(open(config_file("quadmanip_control", "dflc.yaml"))))
+    base["defuzzification"] = "center_average"
     ca = DFLCController.from_mapping(base, vehicle=VEHICLE)
     m, r = measurement(position=(0, 0, -0.5)), reference()
     assert ca.update(m, r).status.requested_wrench[0] != pytest.approx(dflc.update(m, r).status.requested_wrench[0])
 
 
 def test_default_config_keeps_both_gain_sets():
-    data = yaml.safe_load(open(config_file("dflc.yaml")))
+    data = yaml.safe_load(open(config_file("quadmanip_control", "dflc.yaml")))
     assert {"paper_table_1", "tuned"} <= set(data["gain_sets"])
     assert data["gain_sets"]["paper_table_1"]["X"] == [0.0035, 0.01, 35.0]  # Table I as printed
     assert data["gain_sets"]["paper_table_1"]["Z"] == [0.1, 0.5, 100.0]
@@ -158,7 +158,7 @@ def test_default_config_keeps_both_gain_sets():
     (lambda d: d["gain_sets"]["paper_table_1"].update(theta1=[0.1, "a", 1.0]), r"theta1\[1\]"),
 ])
 def test_bad_config_names_the_key(edit, key, tmp_path):
-    data = yaml.safe_load(open(config_file("dflc.yaml")))
+    data = yaml.safe_load(open(config_file("quadmanip_control", "dflc.yaml")))
     edit(data)
     path = tmp_path / "dflc.yaml"
     path.write_text(yaml.safe_dump(data))

@@ -240,7 +240,7 @@ def test_every_pid_loop_in_the_shipped_gains_is_hurwitz():
 
 
 def _shipped():
-    with open(config_file("fbl.yaml"), encoding="utf-8") as stream:
+    with open(config_file("quadmanip_control", "fbl.yaml"), encoding="utf-8") as stream:
         return yaml.safe_load(stream)
 
 

@@ -157,12 +157,12 @@ def test_load_refuses_a_bad_file_and_changes_nothing(tmp_path):
     (lambda d: d["common"].update(center_limit=-1.0), "common.center_limit"),
 ])
 def test_bad_config_names_the_key(tmp_path, edit, message):
-    with open(config_file("fmrlc.yaml"), encoding="utf-8") as stream:
+    with open(config_file("quadmanip_control", "fmrlc.yaml"), encoding="utf-8") as stream:
         data = yaml.safe_load(stream)
     edit(data)
     path = tmp_path / "fmrlc.yaml"
     path.write_text(yaml.safe_dump(data))
-    (tmp_path / "dflc.yaml").write_text(open(config_file("dflc.yaml"), encoding="utf-8").read())
+    (tmp_path / "dflc.yaml").write_text(open(config_file("quadmanip_control", "dflc.yaml"), encoding="utf-8").read())
     with pytest.raises(FmrlcError, match=message):
         FMRLCController.from_config(str(path))
 

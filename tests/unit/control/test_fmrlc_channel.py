@@ -26,12 +26,12 @@ def test_controller_is_cog_of_the_fired_rules_with_clipped_areas():
     for e, c in [(0.13, -0.7), (0.05, 0.05), (-0.6, 3.0), (0.4, 0.2)]:
         u, ae, ac = fc.output(e, c)
         assert len(fired(ae, ac)) <= 4
-        centres, levels = [], []
+        centers, levels = [], []
         for i, mu_e in ae:
             for j, mu_c in ac:
-                centres.append(fc.centers[i][j])
+                centers.append(fc.centers[i][j])
                 levels.append(min(mu_e, mu_c))
-        expected = 3.0 * cog_of_sum(centres, [0.2] * len(centres), levels)
+        expected = 3.0 * cog_of_sum(centers, [0.2] * len(centers), levels)
         assert u == pytest.approx(expected, rel=1e-12, abs=1e-15)
 
 
@@ -207,7 +207,7 @@ def test_yaw_channel_takes_the_short_way_round():
     assert channel.e == pytest.approx(-0.1)
 
 
-def test_modifier_keeps_centres_inside_the_output_universe_when_asked():
+def test_modifier_keeps_centers_inside_the_output_universe_when_asked():
     fc = FuzzyController(1.0, 1.0, 2.0, PART)
     kbm = KnowledgeBaseModifier(fc, 1, 0.01, 0.5, center_limit=1.0)
     kbm.remember(*fc.output(0.0, 0.0)[1:])  # one rule fired: (5, 5)

@@ -34,7 +34,7 @@ def test_uniform_partition_hand_cases():
     assert p.active(1.0) == ((2, 1.0),)
 
 
-def test_partition_saturates_beyond_the_outermost_centres():
+def test_partition_saturates_beyond_the_outermost_centers():
     p = TriangularPartition.uniform(11)
     assert p.active(-7.0) == ((0, 1.0),)
     assert p.active(3.0) == ((10, 1.0),)
@@ -76,7 +76,7 @@ def test_nan_input_is_rejected():
         TriangularPartition.uniform(3).active(float("nan"))
 
 
-# --- areas and centres of gravity --------------------------------------------
+# --- areas and centers of gravity --------------------------------------------
 
 def test_clipped_triangle_area_hand_cases():
     assert clipped_triangle_area(2.0, 1.0) == pytest.approx(1.0)
@@ -85,7 +85,7 @@ def test_clipped_triangle_area_hand_cases():
 
 
 def test_cog_of_union_hand_case():
-    # Z (centre 0) at level 1 and P (centre 1) at 0.5, half-width 1: worked by hand,
+    # Z (center 0) at level 1 and P (center 1) at 0.5, half-width 1: worked by hand,
     # area 3/2, moment 5/8, so COG = 5/12.
     assert cog_of_union([0.0, 1.0], [1.0, 1.0], [1.0, 0.5]) == pytest.approx(5.0 / 12.0, abs=1e-15)
     # Equal levels on two neighbours give a symmetric trapezoid: COG midway.
@@ -93,7 +93,7 @@ def test_cog_of_union_hand_case():
 
 
 def test_cog_of_sum_hand_case():
-    # Areas 1 and 0.75, centres 0 and 1: 0.75 / 1.75 (overlap counted twice).
+    # Areas 1 and 0.75, centers 0 and 1: 0.75 / 1.75 (overlap counted twice).
     assert cog_of_sum([0.0, 1.0], [1.0, 1.0], [1.0, 0.5]) == pytest.approx(3.0 / 7.0, abs=1e-15)
 
 
@@ -148,7 +148,7 @@ def test_mamdani_hand_cases():
     assert cog.infer(0.5, 0.0) == pytest.approx(0.5)  # Z and P at 0.5: symmetric trapezoid
     assert cog.infer(0.0, 1.5) == pytest.approx(0.5)
     assert cog.infer(0.5, -1.5) == pytest.approx(0.0, abs=1e-15)  # N, Z, Z, P all at 0.5
-    ca = section_iv_engine("centre_average")
+    ca = section_iv_engine("center_average")
     assert ca.infer(0.25, 0.0) == pytest.approx(0.25)  # (0*0.75 + 1*0.25) / 1
     sc = section_iv_engine("sum_cog")
     # weights mu - mu^2/2: Z 0.46875, P 0.21875.
@@ -169,14 +169,14 @@ def test_mamdani_cog_matches_brute_force_of_fired_rules():
                                                    abs=1e-6)
 
 
-@pytest.mark.parametrize("mode", ["cog", "centre_average", "sum_cog"])
+@pytest.mark.parametrize("mode", ["cog", "center_average", "sum_cog"])
 def test_odd_rule_base_gives_odd_output(mode):
     engine = section_iv_engine(mode)
     for e, c in itertools.product(np.linspace(-1.3, 1.3, 27), np.linspace(-3.5, 3.5, 29)):
         assert engine.infer(-e, -c) == pytest.approx(-engine.infer(e, c), abs=1e-12)
 
 
-@pytest.mark.parametrize("mode", ["cog", "centre_average", "sum_cog"])
+@pytest.mark.parametrize("mode", ["cog", "center_average", "sum_cog"])
 def test_output_saturates_beyond_the_universe(mode):
     engine = section_iv_engine(mode)
     assert engine.infer(5.0, 10.0) == engine.infer(1.0, 3.0) == 1.0

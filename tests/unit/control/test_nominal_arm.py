@@ -104,7 +104,7 @@ def _link_frames(R, theta):
 
 
 def _motion(t):
-    """A smooth base rotation about its fixed centre and a smooth joint motion."""
+    """A smooth base rotation about its fixed center and a smooth joint motion."""
     euler = (0.3 * math.sin(1.1 * t), -0.2 * math.cos(0.7 * t), 0.5 * t)
     theta = (0.8 * math.sin(1.3 * t) + 0.2, 1.1 * math.cos(0.9 * t))
     return body_to_world(euler), theta
@@ -129,14 +129,14 @@ def test_wrench_on_base_equals_momentum_rate_of_the_links(t):
         return _link_frames(R, theta)
 
     force = np.zeros(3)
-    moment = np.zeros(3)  # about the fixed body centre, world frame
+    moment = np.zeros(3)  # about the fixed body center, world frame
     for m, inertia, k in links:
         c = [state(t + i * h)[k][1] for i in (-1, 0, 1)]
         acc = (c[2] - 2 * c[1] + c[0]) / h ** 2
         weight = np.array([0.0, 0.0, -m * G])
         force += -(m * acc - weight)  # what the base must supply, reversed
 
-        def spin(s):  # angular momentum of the link about its own centre, world frame
+        def spin(s):  # angular momentum of the link about its own center, world frame
             Rk = state(s)[k][0]
             return Rk @ inertia @ Rk.T @ _angular_velocity(lambda u: state(u)[k][0], s, h / 10)
 

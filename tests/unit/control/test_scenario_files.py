@@ -24,7 +24,7 @@ def test_available_scenarios_lists_the_shipped_files():
 
 def test_by_name_and_by_path_agree():
     by_name = load_scenario("payload")
-    path = config_file("scenarios", "payload.yaml")
+    path = config_file("quadmanip_control", "scenarios", "payload.yaml")
     for other in (load_scenario(path), load_scenario(pathlib.Path(path))):
         assert other.name == by_name.name and other.source == path
         for t in (0.0, 3.3, 7.0, 25.0):

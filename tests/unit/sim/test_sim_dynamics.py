@@ -214,14 +214,14 @@ def test_joint_torque_reaction_on_the_body():
         assert qdd[joint] > 0 and qdd[body] < 0
         force, moment = dyn.interaction_wrench(rest, rest, qdd)
         assert moment[body - 3] < 0  # the motor's reaction reaches the body through M_mq
-        # dH/dt about the centre of mass = 0: no external moment (thrust acts on the COM's vertical).
+        # dH/dt about the center of mass = 0: no external moment (thrust acts on the COM's vertical).
         dt = 1e-5
         h_plus = dyn.angular_momentum(0.5 * dt * dt * qdd, dt * qdd)
         h_minus = dyn.angular_momentum(0.5 * dt * dt * qdd, -dt * qdd)
         assert np.abs(h_plus - h_minus).max() / (2 * dt) < 1e-9
 
 
-def test_payload_changes_mass_and_centre_of_mass():
+def test_payload_changes_mass_and_center_of_mass():
     dyn = QuadManipulatorDynamics(P)
     q = np.zeros(8)
     com_empty = dyn.center_of_mass(q)

@@ -13,7 +13,7 @@ from quadmanip_sim.payload import Payload, PayloadError, composite_link2, defaul
 
 
 def base_mapping():
-    with open(config_file("plant.yaml"), encoding="utf-8") as stream:
+    with open(config_file("quadmanip_sim", "plant.yaml"), encoding="utf-8") as stream:
         return yaml.safe_load(stream)
 
 
@@ -30,9 +30,7 @@ def test_default_file_holds_the_design_baseline():
 
 
 def test_plant_truth_equals_the_controllers_nominal_numbers():
-    from quadmanip_common.config_files import config_file as control_config_file  # tests may see both packages
-
-    nominal_path = control_config_file("nominal_vehicle.yaml")
+    nominal_path = config_file("quadmanip_control", "nominal_vehicle.yaml")
     with open(nominal_path, encoding="utf-8") as stream:
         nominal = yaml.safe_load(stream)
     p = load_plant_params()
@@ -123,7 +121,7 @@ def test_composite_link2_by_parallel_axis():
     mass, com, inertia = composite_link2(p, payload)
     assert mass == pytest.approx(0.4)
     assert np.allclose(com, (0.3 * np.array([0.02, 0, -0.15]) + 0.1 * np.array([0, 0, -0.075])) / 0.4)
-    # About the composite centre: check Iyy by hand (x and z offsets of both parts).
+    # About the composite center: check Iyy by hand (x and z offsets of both parts).
     dz_rod, dz_pl = -0.075 - com[2], -0.15 - com[2]
     dx_rod, dx_pl = -com[0], 0.02 - com[0]
     iyy = p.link_inertia(1)[1, 1] + 0.1 * (dx_rod ** 2 + dz_rod ** 2) + 2e-5 + 0.3 * (dx_pl ** 2 + dz_pl ** 2)

@@ -62,7 +62,7 @@ def test_energy_conserved_without_input():
     assert abs(plant.q[4]) < 1.5  # the run stayed away from the Euler singularity
 
 
-def test_joint_torques_move_the_arm_while_the_centre_of_mass_falls_freely():
+def test_joint_torques_move_the_arm_while_the_center_of_mass_falls_freely():
     plant = Plant(P, InitialState(euler_rates=(0.3, -0.2, 0.4), joint_velocity=(0.5, 0.0)))
     dyn = plant.dynamics
     c0, p0 = dyn.center_of_mass(plant.q), dyn.linear_momentum(plant.q, plant.qd)

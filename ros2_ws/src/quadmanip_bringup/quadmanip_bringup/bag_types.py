@@ -10,6 +10,7 @@ from __future__ import annotations
 import glob
 import os
 
+from ament_index_python.packages import get_package_share_directory
 from rosbags.typesys import Stores, get_typestore, get_types_from_msg
 
 # The graph's default topics and their types (relative names resolve in the graph's namespace).
@@ -28,8 +29,6 @@ GRAPH_TOPICS = {
 
 def quadmanip_typestore():
     """A Jazzy typestore with every quadmanip_msgs type registered from its installed .msg file."""
-    from ament_index_python.packages import get_package_share_directory
-
     typestore = get_typestore(Stores.ROS2_JAZZY)
     types = {}
     for path in sorted(glob.glob(os.path.join(get_package_share_directory("quadmanip_msgs"), "msg", "*.msg"))):

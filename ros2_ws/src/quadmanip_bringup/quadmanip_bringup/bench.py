@@ -1,4 +1,4 @@
-"""``quadmanip bench``: the bench's speed against its bounds, from one run on one machine (issue 9).
+"""``quadmanip bench``: the bench's speed against its bounds, from one run on one machine.
 
 The report (printed, and as JSON) has exactly these top-level keys:
 
@@ -42,16 +42,37 @@ import sys
 import time
 from typing import Callable, Dict, List, Optional, Tuple
 
-from quadmanip_control.laws.registry import CONTROLLERS as REGISTERED_CONTROLLERS
+import numpy as np
+import rclpy
+import rclpy.utilities
+from quadmanip_msgs.msg import State
+from rclpy.serialization import deserialize_message, serialize_message
 
+from quadmanip_common.node_runtime import make_executor
+from quadmanip_common.protocol import DEFAULT_PERIOD_NS
+from quadmanip_common.qos import STREAM_QOS
+from quadmanip_common.wire import STATE
+from quadmanip_control.laws.registry import CONTROLLERS as REGISTERED_CONTROLLERS, make_controller
+from quadmanip_control.models.mixer import Mixer
+from quadmanip_control.models.vehicle import load_nominal_vehicle
+from quadmanip_control.reference.scenario import load_scenario
+from quadmanip_sim.params import load_plant_params
+from quadmanip_sim.plant import Plant
+from quadmanip_sim.simulation import Simulation, vehicle_lost
+from quadmanip_sim.state_messages import state_bytes
+
+from quadmanip_bringup.bench_pong import MESSAGE_OBJECTS_FLAG, PING_TOPIC, PONG_TOPIC
+from quadmanip_bringup.conversions import scheduled_event_from_spec
+from quadmanip_bringup.graph import GraphRunConfig, run_graph
 from quadmanip_bringup.processes import reserved_domain, ros_environment
+from quadmanip_bringup.runner import initial_state_from_scenario, measurement_from_observation, run_in_process
 
 REPORT_KEYS = ("dds_round_trip_us", "lockstep_rtf", "lockstep_ratio_to_bound", "in_process_rtf",
                "in_process_us_per_step", "step_cost_us", "recorder_loss", "peak_rss_kb", "machine", "software")
 CONTROLLERS = tuple(REGISTERED_CONTROLLERS)  # fbl, dflc, fmrlc
-PERIOD_NS = 2_000_000  # 500 Hz, the default publish period the targets are stated for
+PERIOD_NS = DEFAULT_PERIOD_NS  # the default publish period (500 Hz), which the targets are stated for
 
-# Issue 9's targets (a benchmark, not a test).
+# The bench's targets (a benchmark, not a test; docs/BENCHMARKS.md).
 TARGET_RATIO_TO_BOUND = 0.7
 TARGET_IN_PROCESS_RTF = 20.0
 TARGET_FMRLC_STEP_US = 100.0
@@ -106,16 +127,13 @@ def machine_info() -> Dict[str, object]:
 
 
 def software_info() -> Dict[str, object]:
-    import numpy
-    import rclpy.utilities
-
     def version(distribution: str) -> Optional[str]:
         try:
             return importlib.metadata.version(distribution)
         except importlib.metadata.PackageNotFoundError:
             return None
 
-    return {"python": platform.python_version(), "numpy": numpy.__version__,
+    return {"python": platform.python_version(), "numpy": np.__version__,
             "rclpy": version("ros-jazzy-rclpy") or version("rclpy"),
             "ros_distro": os.environ.get("ROS_DISTRO") or "jazzy (PyPI wheels)",
             "rmw": rclpy.utilities.get_rmw_implementation_identifier()}
@@ -124,15 +142,6 @@ def software_info() -> Dict[str, object]:
 # --- DDS round trip ---------------------------------------------------------------------------
 def sample_state_message():
     """A State as the simulator publishes it, from the payload scenario's initial observation."""
-    from quadmanip_control.reference.scenario import load_scenario
-    from quadmanip_msgs.msg import State
-    from quadmanip_sim.params import load_plant_params
-    from quadmanip_sim.plant import Plant
-    from quadmanip_sim.state_messages import state_bytes
-    from rclpy.serialization import deserialize_message
-
-    from quadmanip_bringup.runner import initial_state_from_scenario
-
     plant = Plant(load_plant_params())
     plant.reset(initial_state_from_scenario(load_scenario("payload")))
     return deserialize_message(state_bytes(0, 0, plant.observation()), State)
@@ -147,16 +156,6 @@ def dds_round_trip(warmup: int, round_trips: int, domain_id: int, message_object
     ``message_objects``: both ends hand rclpy State objects, this end spinning a SingleThreadedExecutor
     (what the first two passes measured, kept for comparison).
     """
-    import numpy as np
-    import rclpy
-    from quadmanip_msgs.msg import State
-    from rclpy.serialization import serialize_message
-
-    from quadmanip_bringup.bench_pong import MESSAGE_OBJECTS_FLAG, PING_TOPIC, PONG_TOPIC
-    from quadmanip_control.nodes.controller_node import STREAM_QOS
-    from quadmanip_common.node_runtime import make_executor
-    from quadmanip_common.wire import STATE
-
     pong = subprocess.Popen([sys.executable, "-m", "quadmanip_bringup.bench_pong",
                              *([MESSAGE_OBJECTS_FLAG] if message_objects else [])], env=ros_environment(domain_id),
                             stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
@@ -215,8 +214,6 @@ def dds_round_trip(warmup: int, round_trips: int, domain_id: int, message_object
 
 
 def _serialized_size(msg) -> int:
-    from rclpy.serialization import serialize_message
-
     return len(serialize_message(msg))
 
 
@@ -245,8 +242,6 @@ def timed_graph_run(scenario: str, controller: str, out_dir: str, mode: str, dur
     waits for its subscribers; after the final time only the stop remains
     (and, if the vehicle was lost, the simulator's exit delay).
     """
-    from quadmanip_bringup.graph import GraphRunConfig, run_graph
-
     samples: List[Tuple[float, float]] = []
 
     def progress(sim_s: float, wall_s: float) -> None:
@@ -283,10 +278,6 @@ def failsafe_reports(log_dir: str) -> int:
 # --- in process ---------------------------------------------------------------------------------
 def in_process_speed(scenario, controller_name: str, duration_s: float, repeats: int) -> Tuple[float, float]:
     """(median sim s per wall s, median µs per closed-loop step) of run_in_process."""
-    from quadmanip_control.laws.registry import make_controller
-
-    from quadmanip_bringup.runner import run_in_process
-
     rtfs, per_step = [], []
     for _ in range(repeats):
         result = run_in_process(scenario, make_controller(controller_name), duration_s=duration_s)
@@ -303,16 +294,6 @@ def closed_loop_costs(scenario, controller_name: str, duration_s: float) -> Dict
     advance) with a clock around each part; the mixer is timed afterwards on
     the wrenches the controller requested, in order.
     """
-    from quadmanip_control.models.mixer import Mixer
-    from quadmanip_control.laws.registry import make_controller
-    from quadmanip_control.models.vehicle import load_nominal_vehicle
-    from quadmanip_sim.params import load_plant_params
-    from quadmanip_sim.plant import Plant
-    from quadmanip_sim.simulation import Simulation, vehicle_lost
-
-    from quadmanip_bringup.conversions import scheduled_event_from_spec
-    from quadmanip_bringup.runner import initial_state_from_scenario, measurement_from_observation
-
     clock = time.perf_counter
     controller = make_controller(controller_name)
     plant = Plant(load_plant_params())
@@ -355,8 +336,6 @@ def closed_loop_costs(scenario, controller_name: str, duration_s: float) -> Dict
 def run_bench(out_dir: str, settings: BenchSettings = BenchSettings(),
               say: Callable[[str], None] = lambda line: print(line, file=sys.stderr, flush=True)) -> Dict[str, object]:
     """Run every part of the bench; returns the report (see the module docstring)."""
-    from quadmanip_control.reference.scenario import load_scenario
-
     bench_start = time.monotonic()
     machine = machine_info()
     software = software_info()

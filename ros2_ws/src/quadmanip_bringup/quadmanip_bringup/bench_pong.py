@@ -18,8 +18,8 @@ import rclpy
 from quadmanip_msgs.msg import State
 from rclpy.signals import SignalHandlerOptions
 
-from quadmanip_control.nodes.controller_node import STREAM_QOS
 from quadmanip_common.node_runtime import spin_until_signalled
+from quadmanip_common.qos import STREAM_QOS
 
 PING_TOPIC = "bench_ping"
 PONG_TOPIC = "bench_pong"

@@ -18,10 +18,18 @@ import os
 import time
 from typing import Callable, Dict, List, Optional
 
+import rclpy
+from quadmanip_msgs.msg import ScenarioStatus
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.signals import SignalHandlerOptions
+from rosgraph_msgs.msg import Clock
+
+from quadmanip_common.protocol import DEFAULT_PUBLISH_RATE_HZ, EXIT_LOCKSTEP_TIMEOUT, EXIT_VEHICLE_LOST
+from quadmanip_common.qos import LATCHED_STATUS_QOS, MONITOR_CLOCK_QOS
+from quadmanip_control.reference.scenario import load_scenario
+
 from quadmanip_bringup.processes import ExecutableNotFound, NodeProcess, reserved_domain, start_node, wait_for_nodes
 
-SIMULATOR_EXIT_LOCKSTEP_TIMEOUT = 3  # the simulator's watchdog stopped the run: the command publisher fell silent
-SIMULATOR_EXIT_VEHICLE_LOST = 4  # the simulator's exit code when the vehicle was lost: the run ends, not fails
 CONTROLLER_EXECUTABLES = {"fbl": "fbl_controller", "dflc": "dflc_controller", "fmrlc": "fmrlc_controller"}
 MODES = ("lockstep", "realtime")
 
@@ -50,7 +58,7 @@ class GraphRunConfig:
     controller: str  # fbl | dflc | fmrlc
     out_dir: str
     mode: str = "lockstep"
-    publish_rate_hz: float = 500.0
+    publish_rate_hz: float = DEFAULT_PUBLISH_RATE_HZ
     real_time_factor: float = 1.0  # realtime mode only
     duration_s: Optional[float] = None  # stop earlier than the scenario's end (None: at its end)
     stall_timeout_s: float = 30.0  # wall s without sim-time progress before the run is declared stalled
@@ -94,11 +102,6 @@ def run_graph(config: GraphRunConfig, progress: Optional[Callable[[float, float]
 
 def _run_graph_in_domain(config: GraphRunConfig, domain_id: int,
                          progress: Optional[Callable[[float, float], None]]) -> GraphRunOutcome:
-    import rclpy
-    from quadmanip_msgs.msg import ScenarioStatus
-    from rclpy.qos import QoSDurabilityPolicy, QoSProfile, QoSReliabilityPolicy
-    from rosgraph_msgs.msg import Clock
-
     if config.mode not in MODES:
         raise ValueError(f"mode: must be one of {list(MODES)}, got {config.mode!r}")
     executable = config.controller_executable or CONTROLLER_EXECUTABLES.get(config.controller)
@@ -117,7 +120,6 @@ def _run_graph_in_domain(config: GraphRunConfig, domain_id: int,
     def params(executable_name: str, base: Dict[str, object]) -> Dict[str, object]:
         return {**base, **config.extra_parameters.get(executable_name, {})}
 
-    from rclpy.signals import SignalHandlerOptions
 
     context = rclpy.Context()
     # no rclpy signal handlers: Ctrl-C / SIGTERM reach the caller (the CLI raises KeyboardInterrupt)
@@ -126,7 +128,7 @@ def _run_graph_in_domain(config: GraphRunConfig, domain_id: int,
     monitor = rclpy.create_node("quadmanip_launcher", context=context)
     # Not the EventsExecutor of the nodes: it calls faulthandler.enable(), which needs a real stderr, and
     # the launcher runs inside other programs (pytest's captured output, notebooks). It is polled anyway.
-    executor = rclpy.executors.SingleThreadedExecutor(context=context)
+    executor = SingleThreadedExecutor(context=context)
     executor.add_node(monitor)
     latest = {"t": 0.0, "complete": False, "last_progress": time.monotonic()}
 
@@ -138,9 +140,8 @@ def _run_graph_in_domain(config: GraphRunConfig, domain_id: int,
     def on_status(msg):
         latest["complete"] = latest["complete"] or msg.complete
 
-    monitor.create_subscription(Clock, "/clock", on_clock, QoSProfile(depth=1, reliability=QoSReliabilityPolicy.BEST_EFFORT))
-    monitor.create_subscription(ScenarioStatus, "scenario_status", on_status, QoSProfile(
-        depth=1, reliability=QoSReliabilityPolicy.RELIABLE, durability=QoSDurabilityPolicy.TRANSIENT_LOCAL))
+    monitor.create_subscription(Clock, "/clock", on_clock, MONITOR_CLOCK_QOS)
+    monitor.create_subscription(ScenarioStatus, "scenario_status", on_status, LATCHED_STATUS_QOS)
 
     processes: List[NodeProcess] = []
     wall_start = time.monotonic()
@@ -156,9 +157,9 @@ def _run_graph_in_domain(config: GraphRunConfig, domain_id: int,
     def check_alive() -> bool:
         """False once the simulator ended the run because the vehicle was lost; raises if a node died."""
         for process in processes:
-            if process.executable == "simulator" and process.returncode() == SIMULATOR_EXIT_VEHICLE_LOST:
+            if process.executable == "simulator" and process.returncode() == EXIT_VEHICLE_LOST:
                 return False
-            if process.executable == "simulator" and process.returncode() == SIMULATOR_EXIT_LOCKSTEP_TIMEOUT:
+            if process.executable == "simulator" and process.returncode() == EXIT_LOCKSTEP_TIMEOUT:
                 # the simulator waited for a command that never came: name the node that publishes `command`
                 silent = next((p.name for p in processes if p.executable == executable), executable)
                 raise GraphRunError(f"lockstep timeout: no command from {silent} (the publisher of 'command') "
@@ -247,8 +248,6 @@ def _stop_rank(process: NodeProcess) -> int:
 
 def _initial_state_parameters(config: GraphRunConfig) -> Dict[str, object]:
     """The scenario's initial state as simulator parameters (the simulator does not read scenarios)."""
-    from quadmanip_control.reference.scenario import load_scenario
-
     initial = load_scenario(config.scenario).initial_state
     return {"initial_position": list(initial.position), "initial_velocity": list(initial.velocity),
             "initial_euler": list(initial.euler), "initial_euler_rates": list(initial.euler_rates),

@@ -19,6 +19,8 @@ import tempfile
 import time
 from typing import Mapping, Optional, Sequence
 
+from ament_index_python.packages import PackageNotFoundError, get_package_prefix
+
 
 class ExecutableNotFound(RuntimeError):
     """The package or its executable is not installed where ``ros2 run`` looks."""
@@ -26,8 +28,6 @@ class ExecutableNotFound(RuntimeError):
 
 def resolve_executable(package: str, executable: str) -> str:
     """Path of ``executable`` of ``package``: ament index prefix + ``lib/<pkg>/<exe>``."""
-    from ament_index_python.packages import PackageNotFoundError, get_package_prefix
-
     try:
         prefix = get_package_prefix(package)
     except (PackageNotFoundError, OSError) as error:

@@ -23,17 +23,14 @@ from typing import Optional
 
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.node import Node
-from rclpy.qos import QoSDurabilityPolicy, QoSProfile, QoSReliabilityPolicy
 from rosbags.rosbag2 import StoragePlugin, Writer
 
 from quadmanip_common.node_runtime import run_node
+from quadmanip_common.protocol import time_ns_from_stamp
+from quadmanip_common.qos import LATCHED_EVENTS_QOS, RECORDER_QOS
 
 from quadmanip_bringup.bag_types import GRAPH_TOPICS, quadmanip_typestore
 
-RECORD_QOS = QoSProfile(depth=1000, reliability=QoSReliabilityPolicy.RELIABLE,
-                        durability=QoSDurabilityPolicy.VOLATILE)
-LATCHED_QOS = QoSProfile(depth=50, reliability=QoSReliabilityPolicy.RELIABLE,
-                         durability=QoSDurabilityPolicy.TRANSIENT_LOCAL)
 LATCHED_TOPICS = ("payload_event", "scenario_status")  # published transient-local by the trajectory node
 DRAIN_QUIET_S = 0.5  # s without a message that ends the drain after a stop signal
 
@@ -47,7 +44,7 @@ def stamp_from_cdr(data: bytes) -> Optional[int]:
     if len(data) < 12:
         return None
     sec, nanosec = struct.unpack_from("<iI" if data[1] & 1 else ">iI", data, 4)
-    return sec * 1_000_000_000 + nanosec
+    return time_ns_from_stamp(sec, nanosec)
 
 
 def python_type(ros_type: str):
@@ -79,7 +76,7 @@ class RecorderNode(Node):
             resolved = self.resolve_topic_name(topic)
             connection = self.writer.add_connection(resolved, ros_type, typestore=typestore)
             self.counts[resolved] = 0
-            qos = LATCHED_QOS if topic in LATCHED_TOPICS else RECORD_QOS
+            qos = LATCHED_EVENTS_QOS if topic in LATCHED_TOPICS else RECORDER_QOS
             self.create_subscription(python_type(ros_type), topic,
                                      lambda data, c=connection, t=resolved: self.write(c, t, data), qos, raw=True)
         self.get_logger().info(f"recording {sorted(self.counts)} to {output}")

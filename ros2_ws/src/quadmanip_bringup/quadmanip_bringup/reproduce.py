@@ -21,8 +21,8 @@ import numpy as np
 from quadmanip_control.channels import SETPOINT_CHANNELS
 from quadmanip_control.reference.scenario import load_scenario
 
-from quadmanip_bringup.cli import run_one
 from quadmanip_bringup.plots import PAPER_CHANNELS, plot_channels, plot_errors
+from quadmanip_bringup.run import run_scenario
 from quadmanip_bringup.time_series import TimeSeries
 
 REGION_SCENARIOS = ("operating_region", "operating_region_10s")
@@ -105,7 +105,8 @@ def reproduce(out_dir: str, in_process: bool = False) -> str:
     for scenario_name, controller in BATTERY:
         run_dir = os.path.join(out_dir, "runs", f"{scenario_name}-{controller}")
         start = datetime.datetime.now()
-        results[(scenario_name, controller)] = run_one(scenario_name, controller, run_dir, in_process=in_process)
+        outcome = run_scenario(scenario_name, controller, run_dir, in_process=in_process)
+        results[(scenario_name, controller)] = (outcome.metrics, outcome.series)
         wall[(scenario_name, controller)] = (datetime.datetime.now() - start).total_seconds()
     payload = load_scenario("payload")
     regions = {name: load_scenario(name) for name in REGION_SCENARIOS}

@@ -17,6 +17,7 @@ import math
 import time
 from typing import Callable, Optional
 
+from quadmanip_common.protocol import DEFAULT_PERIOD_NS
 from quadmanip_control.interfaces import Controller, Measurement, Reference
 from quadmanip_control.reference.scenario import Scenario
 from quadmanip_sim.params import PlantParams, load_plant_params
@@ -25,9 +26,6 @@ from quadmanip_sim.simulation import Simulation, vehicle_lost
 
 from quadmanip_bringup.conversions import scheduled_event_from_spec
 from quadmanip_bringup.time_series import TimeSeries
-
-DEFAULT_PERIOD_NS = 2_000_000  # 500 Hz, the simulator node's default publish period
-
 
 def measurement_from_observation(time_ns: int, observation: Observation) -> Measurement:
     """What a controller sees of a state: the fields of ``quadmanip_msgs/State`` it may use."""

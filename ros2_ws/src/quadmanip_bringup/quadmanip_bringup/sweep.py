@@ -1,7 +1,7 @@
-"""``quadmanip sweep``: a grid of independent runs on Dask's distributed scheduler (issue 10).
+"""``quadmanip sweep``: a grid of independent runs on Dask's distributed scheduler.
 
 A grid (scenarios x controllers, optionally x payload masses) expands into one
-task per run. Each task is :func:`quadmanip_bringup.cli.run_one` in its own
+task per run. Each task is :func:`quadmanip_bringup.run.run_scenario` in its own
 directory: in-process by default, the full ROS graph with ``graph=True`` (each
 graph run reserves its own ROS domain with localhost-only discovery, so
 parallel runs cannot hear each other). Tasks run on a ``dask.distributed``
@@ -45,10 +45,18 @@ import time
 import traceback
 from typing import Dict, List, Optional, Sequence
 
+import matplotlib
 import yaml
+
+matplotlib.use("Agg")  # files only, no display
+import matplotlib.pyplot as plt  # noqa: E402
 
 from quadmanip_control.channels import SETPOINT_CHANNELS
 from quadmanip_control.laws.registry import CONTROLLERS as REGISTERED_CONTROLLERS
+from quadmanip_control.reference.scenario import load_scenario
+
+from quadmanip_bringup.metrics import channel_metrics
+from quadmanip_bringup.run import run_scenario, write_metrics
 
 CONTROLLERS = tuple(REGISTERED_CONTROLLERS)  # fbl, dflc, fmrlc
 METRICS = ("rms", "max_abs", "hold_mean")  # per channel, from metrics.json
@@ -114,8 +122,6 @@ class SweepTask:
 
 def _scenario_with_mass(scenario_name: str, mass_kg: float, path: str) -> str:
     """Write ``scenario_name`` with every pick at ``mass_kg`` (0: no pick/place) to ``path``; return path."""
-    from quadmanip_control.reference.scenario import load_scenario
-
     base = load_scenario(scenario_name)
     if not any(event.kind == "pick" for event in base.events):
         raise SweepError(f"grid.payload_masses_kg: scenario {scenario_name!r} has no pick event to set a mass on")
@@ -146,26 +152,21 @@ def run_task(task: SweepTask, out_dir: str, graph: bool = False, duration_s: Opt
     task_dir = os.path.join(out_dir, task.name)
     result = {"task": dataclasses.asdict(task), "dir": task_dir, "metrics": None, "error": None}
     try:
-        from quadmanip_control.reference.scenario import load_scenario
-
-        from quadmanip_bringup.cli import run_one
-        from quadmanip_bringup.metrics import channel_metrics
-
         os.makedirs(task_dir, exist_ok=True)
         scenario = task.scenario
         if task.payload_mass_kg is not None:
             scenario = _scenario_with_mass(task.scenario, task.payload_mass_kg, os.path.join(task_dir, "scenario.yaml"))
-        metrics, series = run_one(scenario, task.controller, task_dir, mode="lockstep", in_process=not graph,
-                                  duration_s=duration_s, quiet=True)
+        outcome = run_scenario(scenario, task.controller, task_dir, mode="lockstep", in_process=not graph,
+                               duration_s=duration_s, quiet=True)
+        metrics = outcome.metrics
         metrics_path = os.path.join(task_dir, "metrics.json")
         base = load_scenario(task.scenario)
         if task.payload_mass_kg == 0.0 and base.events:
             # no hold window without a pick: measure over the base scenario's, the 0-kg baseline
-            total = base.duration_s if duration_s is None else min(duration_s, base.duration_s)  # as run_one
-            metrics["channels"] = channel_metrics(series, base, total)
+            total = base.duration_s if duration_s is None else min(duration_s, base.duration_s)  # as run_scenario
+            metrics["channels"] = channel_metrics(outcome.series, base, total)
             metrics["hold_window_from"] = base.source
-            with open(metrics_path, "w", encoding="utf-8") as stream:
-                json.dump(metrics, stream, indent=2)
+            write_metrics(metrics, task_dir)
         with open(metrics_path, "r", encoding="utf-8") as stream:
             result["metrics"] = json.load(stream)
         result["payload_mass_kg"] = (task.payload_mass_kg if task.payload_mass_kg is not None
@@ -199,6 +200,7 @@ def row_from_result(result: dict) -> dict:
 
 
 def _run_on_dask(tasks, out_dir, scheduler, n_workers, graph, duration_s, report) -> List[dict]:
+    # Deferred on purpose: Dask is heavy to import and only a parallel sweep needs it (n_workers=0 does not).
     from distributed import Client, LocalCluster, as_completed
 
     cluster = None
@@ -260,7 +262,6 @@ def run_sweep(grid: SweepGrid, out_dir: str, scheduler: Optional[str] = None, n_
         raise SweepError(f"n_workers: must be >= 0, got {n_workers!r}")
     if duration_s is not None and not duration_s > 0:
         raise SweepError(f"duration_s: must be > 0 s, got {duration_s!r}")
-    from quadmanip_control.reference.scenario import load_scenario
 
     for name in grid.scenarios:
         scenario = load_scenario(name)  # a missing or bad scenario fails here, before any run
@@ -335,10 +336,6 @@ def write_hold_error_plot(rows: List[dict], path: str) -> Optional[str]:
     """
     if len({row["payload_mass_kg"] for row in rows}) < 2:
         return None
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
 
     figure, axes = plt.subplots(1, 2, figsize=(10, 4), sharex=True)
     several = len({row["scenario"] for row in rows}) > 1

@@ -5,7 +5,7 @@
 # theta_d, phi_d), N (Z, added to the nominal weight), N m (phi, theta, psi:
 # Ta1 Ta2 Ta3; theta1, theta2: joint torques).
 use: tuned                   # which entry of gain_sets the controller uses
-defuzzification: cog         # cog (exact, union) | centre_average | sum_cog
+defuzzification: cog         # cog (exact, union) | center_average | sum_cog
 xy_error_rate: velocity      # velocity (setpoint minus measured) | difference
 max_tilt_rad: 0.35           # rad, limit on theta_d, phi_d (assumption, about 20 deg)
 gain_sets:
@@ -28,7 +28,7 @@ gain_sets:
   # ~1.48*K_u*K_c/3 (D); Table I gives P = 0.45 N m/rad on the joints (gravity
   # torque on joint 1 at theta1 = 1 rad is ~0.25 N m, ~0.5 N m with payload)
   # and P_att*P_pos = 2.1 N m/rad * 0.18 rad/m on X/Y, while the arm's weight
-  # moment about the body centre (~0.25 N m) must be held by a steady attitude
+  # moment about the body center (~0.25 N m) must be held by a steady attitude
   # error, giving a position offset of about 0.25/(2.1*0.18) ~ 0.7 m.
   # Retuned channels (P, D small-signal values):
   #   X, Y:   P 1.0 rad/m, D 0.52 rad s/m; k_u = the 0.35 rad tilt limit

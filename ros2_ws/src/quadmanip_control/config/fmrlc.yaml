@@ -39,10 +39,10 @@
 # 0.01/g_ye = 0.125 rad (theta2: 0.062 rad); (b) a held rule integrates at most
 # g_p g_ye / T = 0.19 N m/(rad s) (theta2: 1.5), so the torque lagged: theta1 error
 # 0.45 rad at 10 s; (c) once |e| < e_floor = 0.06 rad the auto-tuner pins g_e at
-# 16.7 and the inner rules fire, which never learned (centre rule 0 N m after 20 s;
+# 16.7 and the inner rules fire, which never learned (center rule 0 N m after 20 s;
 # only rows e >= 0.8 held 0.1-0.39 N m), so theta1 settled near e_floor: 0.385 rad
 # at 12 s, 0.19 rad at 15-20 s, 0.06 rad at 19 s. With g_ye = 1 the dead-band is
-# 0.01 rad and the centre rules learn; g_p 0.0188 is theta2's Table II rate. g_yc =
+# 0.01 rad and the center rules learn; g_p 0.0188 is theta2's Table II rate. g_yc =
 # g_ye = 1 also fixed the error but learned a large derivative action (torque
 # chatter at 105-125 Hz, std 0.29 N m about its 0.22 N m mean, and Y up to 0.011
 # m); g_yc 0.1 keeps the chatter at Table II's level (std 0.08 N m). Measured,
@@ -58,9 +58,9 @@ use: retuned
 common:
   d: 1               # steps back the knowledge-base modifier looks (Passino: 1)
   deadband: 0.01     # |p| < deadband * g_p -> no rule change (Passino: 0.01)
-  # Output-set centres are kept in the output universe [-1, 1] (paper V.A: all
+  # Output-set centers are kept in the output universe [-1, 1] (paper V.A: all
   # universes are [-1, 1]); null = unbounded, as in Passino's code. Why: unbounded,
-  # the attitude rules wind up while the mixer saturates (paper set: theta centres
+  # the attitude rules wind up while the mixer saturates (paper set: theta centers
   # reached 2.35, i.e. 6.8 N m asked of a 2.1 N m axis, after 90 s of
   # operating_region); bounded, the X error while holding at 60 m (75-90 s) fell
   # from 0.076 to 0.041 m.

@@ -9,7 +9,7 @@ inertia: [8.1e-3, 8.1e-3, 14.2e-3]   # kg m^2, Ix Iy Iz about the body axes (Bre
 rotor_inertia: 104.0e-6    # kg m^2, Ir (Bresciani 2008)
 thrust_coefficient: 54.2e-6  # N s^2, b (Bresciani 2008)
 drag_coefficient: 1.1e-6   # N m s^2, Kd (Bresciani 2008)
-arm_length: 0.24           # m, d: body centre to rotor axis (Bresciani 2008)
+arm_length: 0.24           # m, d: body center to rotor axis (Bresciani 2008)
 base_link_length: 0.05     # m, L0 (project assumption)
 link_lengths: [0.15, 0.15] # m, L1 L2 (project assumption)
 link_masses: [0.10, 0.10]  # kg, m1 m2, uniform rods (project assumption)

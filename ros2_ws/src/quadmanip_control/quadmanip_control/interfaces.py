@@ -21,7 +21,7 @@ class Measurement:
     """
 
     t: float  # sim time of the state, s
-    position: Vector  # X Y Z of the body centre, world frame, m
+    position: Vector  # X Y Z of the body center, world frame, m
     velocity: Vector  # world frame, m/s
     euler: Vector  # phi theta psi (ZYX), rad
     euler_rates: Vector  # phi_dot theta_dot psi_dot, rad/s

@@ -2,19 +2,19 @@
 
 The truth model of the bench (DESIGN.md, "The plant"): three rigid bodies
 
-* body 0, the quadrotor with the fixed massless base link L0 (centre of mass
-  at the body centre, inertia ``params.inertia``);
+* body 0, the quadrotor with the fixed massless base link L0 (center of mass
+  at the body center, inertia ``params.inertia``);
 * link 1 on joint 1 at body point (0, 0, -L0), axis body x, hanging along -z1;
 * link 2 on joint 2 at the end of link 1, axis y1, hanging along -z2, with the
   payload (if any) rigidly added to it.
 
 Generalised coordinates ``q = (X, Y, Z, phi, theta, psi, theta1, theta2)``:
-body-centre position (world, Z up), ZYX Euler angles (R = Rz(psi) Ry(theta)
+body-center position (world, Z up), ZYX Euler angles (R = Rz(psi) Ry(theta)
 Rx(phi)), joint angles. No small-angle approximation, no Euler-rate = body-
 rate shortcut: the equations are exact in q up to the Euler-angle
 singularity at theta = +-pi/2, which the model shares with its coordinates.
 
-Method (Kane / Jacobian form). Every body's centre-of-mass velocity and angular
+Method (Kane / Jacobian form). Every body's center-of-mass velocity and angular
 velocity, expressed in body-0 axes, is linear in the "body speeds"
 ``u = T(q) qd = (R^T Xdot, E(phi, theta) eul_dot, theta1_dot, theta2_dot)``
 with body-frame partial velocities that depend on (theta1, theta2) only. So
@@ -28,7 +28,7 @@ products, including Edot eul_dot). The equations of motion M qdd = Q - h are
 solved as M_u (T qdd) = Q_u - h_u, which is the same system premultiplied by
 T^-T and keeps the solve well conditioned at every attitude.
 
-Generalised forces Q_u: thrust (0, 0, T) at the body centre, eq. (10); body
+Generalised forces Q_u: thrust (0, 0, T) at the body center, eq. (10); body
 moments Ta1, Ta2, Ta3, eqs. (11)-(13), plus the rotor gyroscopic moment
 -w x (Ir Omega_bar e_z), eq. (14) (small-angle limit: -Ir theta_dot Omega_bar
 about x and +Ir phi_dot Omega_bar about y, the terms of eqs. (7)-(8)); joint
@@ -55,7 +55,7 @@ How it is evaluated cheaply, with the same equations (no model change):
   products only; ``bias`` adds gravity back for the public M qdd + h = Q.
 * M_u = [[m_t 1, B], [B^T, D]]: the linear block is the total mass times the
   identity, so it is eliminated in closed form (Schur complement
-  S = D - B^T B / m_t, the 5x5 mass matrix about the system centre of mass)
+  S = D - B^T B / m_t, the 5x5 mass matrix about the system center of mass)
   and only S is Cholesky-factored, unrolled (M_u is a sum of body inertias:
   symmetric positive definite, so S is too).
 * Everything is scalar arithmetic on the known sparsity of each body's
@@ -79,23 +79,23 @@ class BodyConstants(NamedTuple):
 
     Symmetric inertias of body 0 as (xx, xy, xz, yy, yz, zz); link 1 a rod
     (transverse, axial); link 2 + payload as the composite body of
-    ``composite_link2`` (centre of mass and 3x3 inertia in frame 2).
+    ``composite_link2`` (center of mass and 3x3 inertia in frame 2).
     """
 
     m0: float  # quadrotor mass, kg
     i0: Tuple[float, float, float, float, float, float]  # quadrotor inertia, kg m^2
     m1: float  # link 1 mass, kg
-    i1: Tuple[float, float]  # link 1 rod inertia about its centre: transverse, axial, kg m^2
+    i1: Tuple[float, float]  # link 1 rod inertia about its center: transverse, axial, kg m^2
     l0: float  # base link L0, m
     l1: float  # link 1 length L1, m
     l2: float  # link 2 length L2 (gripper point), m
     g: float  # gravity, m/s^2
     ir: float  # rotor inertia Ir, kg m^2
     b: float  # thrust coefficient, N s^2
-    d: float  # arm length d (rotor to centre), m
+    d: float  # arm length d (rotor to center), m
     kd: float  # drag coefficient, N m s^2
     m2: float  # link 2 + payload mass, kg
-    c2: Tuple[float, float, float]  # its centre of mass in frame 2, m
+    c2: Tuple[float, float, float]  # its center of mass in frame 2, m
     i2: Tuple[Tuple[float, float, float], Tuple[float, float, float], Tuple[float, float, float]]  # kg m^2
 
 
@@ -138,7 +138,7 @@ class StateTerms(NamedTuple):
     w: Tuple[float, float, float]  # body rates (p, q, r) = E eul_dot
     mt: float  # M_u blocks (see QuadManipulatorDynamics._mass_matrix_u): total mass,
     mc: Tuple[float, float, float]  # first moment m c,
-    inertia_o: tuple  # composite inertia about the body centre,
+    inertia_o: tuple  # composite inertia about the body center,
     lin: tuple  # joint columns, linear (per joint),
     ang: tuple  # joint columns, angular (per joint),
     jj: Tuple[float, float, float]  # joint-joint block (11, 12, 22)
@@ -289,11 +289,11 @@ def prepare_terms(body, x):
     t1d2 = t1d * t1d
     l0 = body.l0
 
-    # Body 0: centre of mass at the body centre, so only its rotation has velocity products.
+    # Body 0: center of mass at the body center, so only its rotation has velocity products.
     i0 = body.i0
     tau0 = _euler_moment(i0, (ex0, ey0, ez0), (wx, wy, wz))
 
-    # Link 1: rod centre at o1 + Rx(theta1) (0, 0, -L1/2), o1 = (0, 0, -L0); r1x = 0.
+    # Link 1: rod center at o1 + Rx(theta1) (0, 0, -L1/2), o1 = (0, 0, -L0); r1x = 0.
     m1 = body.m1
     h1 = 0.5 * body.l1
     d1y, d1z = h1 * s1, -h1 * c1  # r1 - o1
@@ -312,7 +312,7 @@ def prepare_terms(body, x):
     r1 = (0.0, r1y, r1z)
     s11 = (0.0, s11y, s11z)
 
-    # Link 2 (+ payload): centre at o2 + Q2 c2, Q2 = Rx(theta1) Ry(theta2), o2 = o1 + e1.
+    # Link 2 (+ payload): center at o2 + Q2 c2, Q2 = Rx(theta1) Ry(theta2), o2 = o1 + e1.
     m2 = body.m2
     l1 = body.l1
     e1y, e1z = l1 * s1, -l1 * c1
@@ -345,7 +345,7 @@ def prepare_terms(body, x):
     tau2 = _euler_moment(i2, alpha2, om2)
     f2 = (m2 * a2acc[0], m2 * a2acc[1], m2 * a2acc[2])
 
-    # --- M_u blocks (parallel-axis theorem to the body centre) ---
+    # --- M_u blocks (parallel-axis theorem to the body center) ---
     mt = body.m0 + m1 + m2
     mcx, mcy, mcz = m2 * r2x, m1 * r1y + m2 * r2y, m1 * r1z + m2 * r2z
     io = (i0[0] + i1[0] + i2[0] + m1 * (r1y * r1y + r1z * r1z) + m2 * (r2y * r2y + r2z * r2z),
@@ -376,7 +376,7 @@ def prepare_terms(body, x):
          s11y * f1[1] + s11z * f1[2] + s21[1] * f2[1] + s21[2] * f2[2] + tau1[0] + tau2[0],
          s22[0] * f2[0] + s22[1] * f2[1] + s22[2] * f2[2] + a2[1] * tau2[1] + a2[2] * tau2[2])
 
-    # --- S = D - B^T B / m_t (B = [-[m c]x, lin1, lin2]): the 5x5 about the system centre of mass ---
+    # --- S = D - B^T B / m_t (B = [-[m c]x, lin1, lin2]): the 5x5 about the system center of mass ---
     inv = 1.0 / mt
     cc = (mcx * mcx + mcy * mcy + mcz * mcz) * inv
     jl1 = (mcy * lin1[2] - mcz * lin1[1], mcz * lin1[0] - mcx * lin1[2], mcx * lin1[1] - mcy * lin1[0])
@@ -397,7 +397,7 @@ def prepare_terms(body, x):
 def body_accelerations(body, k, rotor_speeds, joint_torques):
     """y' = T qdd + (g R^T e_z, 0, 0, 0, 0, 0): M_u y' = Q_u - h'_u for these inputs (8 floats).
 
-    Linear part: acceleration of the body centre plus gravity, body axes (what
+    Linear part: acceleration of the body center plus gravity, body axes (what
     an accelerometer there reads); angular part E eul_dd; joint accelerations.
     """
     o1, o2, o3, o4 = rotor_speeds
@@ -461,9 +461,9 @@ def state_derivative(body, x, rotor_speeds, joint_torques):
 # --- the arm's action on the quadrotor, the gripper ------------------------------------------------
 @kernel
 def _arm_body_reaction(m, r, inertia, f0, tau0, lin, ang):
-    """(force, moment about the body centre) a body with these accelerations takes from the quadrotor, body axes.
+    """(force, moment about the body center) a body with these accelerations takes from the quadrotor, body axes.
 
-    lin, ang: the body's centre-of-mass acceleration (plus gravity) and angular
+    lin, ang: the body's center-of-mass acceleration (plus gravity) and angular
     acceleration minus their velocity-product parts f0/m and tau0 (body axes).
     """
     rx, ry, rz = r
@@ -475,7 +475,7 @@ def _arm_body_reaction(m, r, inertia, f0, tau0, lin, ang):
 
 @kernel
 def arm_wrench(k, y):
-    """(F_mq world, M_mq body axes about the body centre) from the terms and y' (see interaction_wrench)."""
+    """(F_mq world, M_mq body axes about the body center) from the terms and y' (see interaction_wrench)."""
     yvx, yvy, yvz, yax, yay, yaz, yj1, yj2 = y
     # y' carries gravity, so m (lin + a0) is m (a + g e_z): what the quadrotor must supply.
     m1, (rx, ry, rz), i1, f1, tau1, (_, s11y, s11z) = k.link1
@@ -579,12 +579,12 @@ class QuadManipulatorDynamics:
 
     # --- the arm's action on the quadrotor -----------------------------------------------
     def arm_wrench(self, k: StateTerms, y: Sequence[float]) -> Tuple[tuple, tuple]:
-        """(F_mq world, M_mq body axes about the body centre) from the terms and y' (see interaction_wrench)."""
+        """(F_mq world, M_mq body axes about the body center) from the terms and y' (see interaction_wrench)."""
         return arm_wrench(k, _floats(y, 8))
 
     def interaction_wrench(self, q: Sequence[float], qd: Sequence[float],
                            qdd: Sequence[float]) -> Tuple[np.ndarray, np.ndarray]:
-        """(F_mq world (3,) N, M_mq body axes (3,) N m about the body centre): the arm's action on the quadrotor.
+        """(F_mq world (3,) N, M_mq body axes (3,) N m about the body center): the arm's action on the quadrotor.
 
         Newton-Euler on the arm bodies (links and payload): the quadrotor (through
         the rigid base link L0 and joint 1, motor torque included) supplies
@@ -606,8 +606,8 @@ class QuadManipulatorDynamics:
     def _mass_matrix_u(k: StateTerms) -> np.ndarray:
         """M_u: the mass matrix for the body speeds u (depends on theta1, theta2 and the payload).
 
-        Blocks: total mass; first moment m c (c the system centre of mass in body
-        axes); composite inertia about the body centre; joint columns.
+        Blocks: total mass; first moment m c (c the system center of mass in body
+        axes); composite inertia about the body center; joint columns.
         """
         mt, (mcx, mcy, mcz), (ixx, ixy, ixz, iyy, iyz, izz) = k.mt, k.mc, k.inertia_o
         l0, l1 = k.lin
@@ -680,7 +680,7 @@ class QuadManipulatorDynamics:
         return self.body.g * self.total_mass * float(self.center_of_mass(q)[2])
 
     def center_of_mass(self, q: Sequence[float]) -> np.ndarray:
-        """System centre of mass, world frame, m."""
+        """System center of mass, world frame, m."""
         k = self._prepare_any(q)
         return np.asarray(q[0:3], dtype=float) + np.array(k.R) @ np.array(k.mc) / self.total_mass
 
@@ -690,7 +690,7 @@ class QuadManipulatorDynamics:
         return np.array(k.R) @ (self._mass_matrix_u(k)[0:3] @ self._speeds(k, qd))
 
     def angular_momentum(self, q: Sequence[float], qd: Sequence[float]) -> np.ndarray:
-        """Angular momentum of the rigid bodies about the system centre of mass, world frame, kg m^2/s.
+        """Angular momentum of the rigid bodies about the system center of mass, world frame, kg m^2/s.
 
         The rotors' spin momentum Ir Omega_bar z_body is not included (zero with rotors at rest).
         """
@@ -698,12 +698,12 @@ class QuadManipulatorDynamics:
         m_u = self._mass_matrix_u(k)
         u = self._speeds(k, qd)
         p_b = m_u[0:3] @ u
-        h_o = m_u[3:6] @ u  # about the body centre, body axes
+        h_o = m_u[3:6] @ u  # about the body center, body axes
         c = np.array(k.mc) / self.total_mass
         return np.array(k.R) @ (h_o - np.cross(c, p_b))
 
     def body_positions(self, q: Sequence[float]) -> dict:
-        """World positions (m) of the body centre, joint 1, joint 2 and the gripper."""
+        """World positions (m) of the body center, joint 1, joint 2 and the gripper."""
         _, _, _, phi, theta, psi, t1, t2 = q
         r = np.array(rotation_matrix(phi, theta, psi))
         c1, s1, c2, s2 = math.cos(t1), math.sin(t1), math.cos(t2), math.sin(t2)

@@ -58,7 +58,7 @@ _SCALARS = (
                                 "/clock, odom, joint_states one each (so a recorder misses nothing)", (0, 1000)),
 )
 _VECTORS = (
-    ("initial_position", 3, "m, X Y Z of the body centre at step 0, world frame"),
+    ("initial_position", 3, "m, X Y Z of the body center at step 0, world frame"),
     ("initial_velocity", 3, "m/s, world frame, at step 0"),
     ("initial_euler", 3, "rad, phi theta psi (ZYX) at step 0"),
     ("initial_euler_rates", 3, "rad/s at step 0"),

@@ -29,7 +29,7 @@ Matrix3 = Tuple[Tuple[float, float, float], Tuple[float, float, float], Tuple[fl
 class PlantParams:
     gravity: float  # m/s^2, along -Z world
     mass: float  # kg, quadrotor body (incl. the massless base link L0)
-    inertia: Matrix3  # kg m^2, body inertia about the body centre, body axes
+    inertia: Matrix3  # kg m^2, body inertia about the body center, body axes
     rotor_inertia: float  # kg m^2, Ir of one rotor
     thrust_coefficient: float  # N s^2, b
     drag_coefficient: float  # N m s^2, Kd
@@ -54,7 +54,7 @@ class PlantParams:
         return self.mass + self.link_masses[0] + self.link_masses[1]
 
     def link_inertia(self, i: int) -> np.ndarray:
-        """Inertia of link i (0 or 1) about its own centre, link-frame axes, kg m^2.
+        """Inertia of link i (0 or 1) about its own center, link-frame axes, kg m^2.
 
         Uniform solid rod of length L_i along the link's z axis, radius link_radius.
         """

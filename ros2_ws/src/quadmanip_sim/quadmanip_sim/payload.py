@@ -16,14 +16,14 @@ from quadmanip_sim.params import PlantParameterError, PlantParams, validate_iner
 
 
 class PayloadError(PlantParameterError):
-    """A payload's mass, centre of mass or inertia broke a rule (message names the field)."""
+    """A payload's mass, center of mass or inertia broke a rule (message names the field)."""
 
 
 @dataclasses.dataclass(frozen=True)
 class Payload:
     mass: float  # kg, > 0
     center_of_mass: Tuple[float, float, float]  # m, in the link-2 frame (origin at joint 2)
-    inertia: Tuple[Tuple[float, ...], ...]  # kg m^2, about its own centre of mass, link-2 frame axes
+    inertia: Tuple[Tuple[float, ...], ...]  # kg m^2, about its own center of mass, link-2 frame axes
 
     def __post_init__(self) -> None:
         mass = self.mass
@@ -49,7 +49,7 @@ class Payload:
 
     @classmethod
     def sphere_at_gripper(cls, mass: float, link2_length: float, radius: float) -> "Payload":
-        """A small uniform solid sphere centred on the gripper point (0, 0, -L2)."""
+        """A small uniform solid sphere centered on the gripper point (0, 0, -L2)."""
         moment = 0.4 * mass * radius * radius  # solid sphere, 2/5 m r^2
         return cls(mass, (0.0, 0.0, -link2_length), np.diag([moment] * 3).tolist())
 
@@ -63,7 +63,7 @@ def composite_link2(params: PlantParams, payload: Optional[Payload]) -> Tuple[fl
     """Link 2 with the payload rigidly added: (mass kg, COM (3,) m, inertia (3, 3) kg m^2 about that COM).
 
     COM and inertia are in the link-2 frame; inertias are moved to the common
-    centre of mass with the parallel-axis theorem I + m(|d|^2 1 - d d^T).
+    center of mass with the parallel-axis theorem I + m(|d|^2 1 - d d^T).
     """
     m_rod = params.link_masses[1]
     c_rod = np.array([0.0, 0.0, -0.5 * params.link_lengths[1]])

@@ -56,7 +56,7 @@ def _vector(value, name: str, length: int) -> Tuple[float, ...]:
 class InitialState:
     """Initial conditions; the defaults are the arm hanging at rest, body level at the origin."""
 
-    position: Sequence[float] = (0.0, 0.0, 0.0)  # X Y Z of the body centre, world, m
+    position: Sequence[float] = (0.0, 0.0, 0.0)  # X Y Z of the body center, world, m
     velocity: Sequence[float] = (0.0, 0.0, 0.0)  # world, m/s
     euler: Sequence[float] = (0.0, 0.0, 0.0)  # phi theta psi (ZYX), rad
     euler_rates: Sequence[float] = (0.0, 0.0, 0.0)  # rad/s
@@ -75,7 +75,7 @@ class InitialState:
 class Observation:
     """What the simulator publishes of the plant (names as in quadmanip_msgs/State)."""
 
-    position: Tuple[float, float, float]  # body centre, world, m
+    position: Tuple[float, float, float]  # body center, world, m
     velocity: Tuple[float, float, float]  # world, m/s
     euler: Tuple[float, float, float]  # phi theta psi, rad
     euler_rates: Tuple[float, float, float]  # rad/s
@@ -87,7 +87,7 @@ class Observation:
     payload_attached: bool
     payload_mass: float  # kg, 0 when empty
     arm_force: Tuple[float, float, float]  # F_mq, arm on quadrotor, world, N
-    arm_moment: Tuple[float, float, float]  # M_mq, arm on quadrotor about the body centre, body axes, N m
+    arm_moment: Tuple[float, float, float]  # M_mq, arm on quadrotor about the body center, body axes, N m
     end_effector_position: Tuple[float, float, float]  # gripper point (0, 0, -L2) of frame 2, world, m
 
 
@@ -184,7 +184,7 @@ class Plant:
 
     # --- payload --------------------------------------------------------------------------
     def pick(self, payload: Payload) -> None:
-        """Grasp ``payload``: link 2's mass, centre of mass and inertia change at this instant.
+        """Grasp ``payload``: link 2's mass, center of mass and inertia change at this instant.
 
         Assumption: the object is grasped at rest relative to the gripper (it already
         moves with it), so the generalised velocities qd are continuous across the event.

@@ -3,7 +3,7 @@
 # X, Y, Z, theta1 and theta2 follow quintic rest-to-rest trajectories from 0
 # to 1 (m for X Y Z, rad for the joints) over 0-10 s; psi is held at 0 rad.
 # A 100 g payload is picked at 20 s and placed at 40 s; the run lasts 60 s.
-# The paper gives no centre of mass or inertia for the payload: it is taken
+# The paper gives no center of mass or inertia for the payload: it is taken
 # at the gripper, (0, 0, -L2) in the link-2 frame, as a small solid sphere.
 #
 # Schema (full description in quadmanip_control.reference.scenario): duration_s;

@@ -25,7 +25,7 @@ from quadmanip_common.validation import finite_number
 from quadmanip_control.fuzzy.partition import FuzzyError
 
 
-DEFUZZIFICATIONS = ("cog", "centre_average", "sum_cog")
+DEFUZZIFICATIONS = ("cog", "center_average", "sum_cog")
 
 def clipped_triangle_area(base_width: float, level: float) -> float:
     """Area of a symmetric triangle of base ``w`` (height 1) clipped at ``level``: w*(mu - mu^2/2)."""
@@ -47,7 +47,7 @@ def _check_sets(centers, half_widths, levels) -> Tuple[list, list, list]:
         if not 0.0 <= levels[i] <= 1.0:
             raise FuzzyError(f"levels[{i}]: must be in [0, 1], got {levels[i]!r}")
     if max(levels) <= 0.0:
-        raise FuzzyError("levels: all zero, the output set is empty and has no centre of gravity")
+        raise FuzzyError("levels: all zero, the output set is empty and has no center of gravity")
     return centers, half_widths, levels
 
 def cog_of_sum(centers, half_widths, levels) -> float:
@@ -66,8 +66,8 @@ def cog_of_union_equal_width(centers, levels, k, h):
 
     Inclusion-exclusion: integral(max f_i) = sum over non-empty subsets S of
     (-1)^(|S|+1) integral(min_{i in S} f_i).  With equal slopes the minimum of
-    tents is 1 - max_i |y - c_i| / h, i.e. a tent centred midway between the
-    extreme centres of S, of half-width h' = h - s/2 (s their spread) and peak
+    tents is 1 - max_i |y - c_i| / h, i.e. a tent centered midway between the
+    extreme centers of S, of half-width h' = h - s/2 (s their spread) and peak
     p = h'/h; clipped at m = min level of S its area is h*m*(2p - m) if m < p,
     else h*p^2, and it is symmetric, so its moment is area * midpoint.
     """
@@ -136,10 +136,10 @@ def _cog_union_sweep(centers, half_widths, levels) -> float:
     return num / den
 
 def cog_of_union(centers, half_widths, levels) -> float:
-    """Exact centre of gravity of max_i min(level_i, triangle_i(y)).
+    """Exact center of gravity of max_i min(level_i, triangle_i(y)).
 
-    Triangles are symmetric, of height 1, centred at ``centers`` with
-    ``half_widths``.  Sets with the same centre and width merge (max of their
+    Triangles are symmetric, of height 1, centered at ``centers`` with
+    ``half_widths``.  Sets with the same center and width merge (max of their
     levels) first, as max aggregation does.
     """
     centers, half_widths, levels = _check_sets(centers, half_widths, levels)

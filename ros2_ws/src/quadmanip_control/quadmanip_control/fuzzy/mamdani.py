@@ -24,8 +24,8 @@ from quadmanip_control.fuzzy.partition import FuzzyError, TriangularPartition, f
 def weighted_rule_sums(table, i, n_i, mu_i0, mu_i1, j, n_j, mu_j0, mu_j1, by_area):
     """(sum b w, sum w) over the fired rules: e-sets i (, i+1), c-sets j (, j+1), min premise.
 
-    ``table[i, j]`` is the output centre b of rule (i, j). The weight w is the
-    firing level mu (centre average) or, with ``by_area``, the clipped
+    ``table[i, j]`` is the output center b of rule (i, j). The weight w is the
+    firing level mu (center average) or, with ``by_area``, the clipped
     triangle's area over its base w (mu - mu^2/2, ``clipped_triangle_area``;
     the common base cancels): the sum-COG of Passino that FMRLC uses too.
     The caller divides, so it chooses the rounding (e.g. scale * num / den).
@@ -53,14 +53,14 @@ def scaled_weighted_average(table, i, n_i, mu_i0, mu_i1, j, n_j, mu_j0, mu_j1, b
 
 
 @kernel
-def _infer(table, e_centres, e_uniform, e_inv_step, c_centres, c_uniform, c_inv_step, h, mode, scale, e, c):
+def _infer(table, e_centers, e_uniform, e_inv_step, c_centers, c_uniform, c_inv_step, h, mode, scale, e, c):
     """MamdaniPD.infer on arrays: scale * u; ``mode`` indexes DEFUZZIFICATIONS; NaN if e or c is not finite."""
-    i, n_e, mu_e0, mu_e1 = fuzzify(e_centres, e_uniform, e_inv_step, e)
-    j, n_c, mu_c0, mu_c1 = fuzzify(c_centres, c_uniform, c_inv_step, c)
+    i, n_e, mu_e0, mu_e1 = fuzzify(e_centers, e_uniform, e_inv_step, e)
+    j, n_c, mu_c0, mu_c1 = fuzzify(c_centers, c_uniform, c_inv_step, c)
     if n_e == 0 or n_c == 0:
         return math.nan
-    if mode == 0:  # cog: distinct output centres in firing order, each at its max level (max aggregation)
-        centres = np.empty(4)
+    if mode == 0:  # cog: distinct output centers in firing order, each at its max level (max aggregation)
+        centers = np.empty(4)
         levels = np.empty(4)
         k = 0
         for a in range(n_e):
@@ -68,28 +68,28 @@ def _infer(table, e_centres, e_uniform, e_inv_step, c_centres, c_uniform, c_inv_
             for b in range(n_c):
                 mu_c = mu_c0 if b == 0 else mu_c1
                 level = mu_e if mu_e < mu_c else mu_c
-                centre = table[i + a, j + b]
+                center = table[i + a, j + b]
                 found = False
                 for s in range(k):
-                    if centres[s] == centre:
+                    if centers[s] == center:
                         found = True
                         if level > levels[s]:
                             levels[s] = level
                         break
                 if not found and level > 0.0:
-                    centres[k] = centre
+                    centers[k] = center
                     levels[k] = level
                     k += 1
         if k == 1:
-            return scale * centres[0]
-        return scale * cog_of_union_equal_width(centres, levels, k, h)
+            return scale * centers[0]
+        return scale * cog_of_union_equal_width(centers, levels, k, h)
     return scaled_weighted_average(table, i, n_e, mu_e0, mu_e1, j, n_c, mu_c0, mu_c1, mode == 2, scale)
 
 class MamdaniPD:
     """Two-input (error e, error rate c) Mamdani controller on normalised universes.
 
     Rule (i, j): IF e is E_i AND c is C_j THEN u is U_ij, where U_ij is a
-    symmetric triangle of half-width ``output_half_width`` centred at
+    symmetric triangle of half-width ``output_half_width`` centered at
     ``rules[i, j]``.  Premise and implication use min, aggregation max.
     Inputs beyond the outermost centers saturate.
 
@@ -139,7 +139,7 @@ class MamdaniPD:
     def infer(self, e_normalised: float, c_normalised: float, scale: float = 1.0) -> float:
         """Crisp output ``scale * u`` for normalised inputs (e, c); u is normalised."""
         e, c = self.e_partition, self.c_partition
-        u = _infer(self.rules, e.centre_array, e._uniform, e._inv_step, c.centre_array, c._uniform, c._inv_step,
+        u = _infer(self.rules, e.center_array, e._uniform, e._inv_step, c.center_array, c._uniform, c._inv_step,
                    self.output_half_width, self._mode, float(scale), float(e_normalised), float(c_normalised))
         if u != u:
             for x in (e_normalised, c_normalised):
@@ -152,7 +152,7 @@ def pd_rule_table(n_e: int = 3, n_c: int = 3):
     """The standard PD-like rule table on index grids: u index = sat(i + j).
 
     Indices run symmetric about zero (-1, 0, 1 for three sets); the output
-    centre is sat[-1,1]((i + j) / half), half = (n_e - 1) / 2, so with three
+    center is sat[-1,1]((i + j) / half), half = (n_e - 1) / 2, so with three
     sets per universe it is N Z P as sat(e + c).
     """
     if n_e % 2 == 0 or n_c % 2 == 0:

@@ -22,32 +22,32 @@ class FuzzyError(ValueError):
 
 
 @kernel
-def fuzzify(centres, uniform, inv_step, x):
-    """Active sets of ``x`` in the partition ``centres``: (i, n, mu_i, mu_i+1).
+def fuzzify(centers, uniform, inv_step, x):
+    """Active sets of ``x`` in the partition ``centers``: (i, n, mu_i, mu_i+1).
 
     n = 2: sets i and i+1 with memberships mu_i, mu_i+1 (they sum to one);
-    n = 1: set i alone, membership 1 (saturated, or exactly on a centre);
+    n = 1: set i alone, membership 1 (saturated, or exactly on a center);
     n = 0: x is not finite (the caller raises). ``uniform`` (equal spacing,
     1/spacing = ``inv_step``) finds the cell by one division instead of a search.
     """
-    n = centres.shape[0]
+    n = centers.shape[0]
     if not -math.inf < x < math.inf:  # also rejects NaN
         return 0, 0, 0.0, 0.0
-    if x <= centres[0]:
+    if x <= centers[0]:
         return 0, 1, 1.0, 0.0
-    if x >= centres[n - 1]:
+    if x >= centers[n - 1]:
         return n - 1, 1, 1.0, 0.0
     if uniform:
-        position = (x - centres[0]) * inv_step
+        position = (x - centers[0]) * inv_step
         i = int(position)
-        if i > n - 2:  # rounding just below the last centre
+        if i > n - 2:  # rounding just below the last center
             i = n - 2
         frac = position - i
     else:
         i = 0
-        while centres[i + 1] <= x:  # the last centre <= x (bisect_right - 1)
+        while centers[i + 1] <= x:  # the last center <= x (bisect_right - 1)
             i += 1
-        frac = (x - centres[i]) / (centres[i + 1] - centres[i])
+        frac = (x - centers[i]) / (centers[i + 1] - centers[i])
     if frac <= 0.0:
         return i, 1, 1.0, 0.0
     if frac >= 1.0:
@@ -55,10 +55,10 @@ def fuzzify(centres, uniform, inv_step, x):
     return i, 2, 1.0 - frac, frac
 
 class TriangularPartition:
-    """Triangles peaking at ``centers`` with feet on the neighbouring centres.
+    """Triangles peaking at ``centers`` with feet on the neighbouring centers.
 
     The first and last sets saturate: their membership is 1 beyond the
-    outermost centres, so an input outside the universe counts as fully
+    outermost centers, so an input outside the universe counts as fully
     N (or fully P) rather than as nothing.
     """
 
@@ -68,7 +68,7 @@ class TriangularPartition:
         except TypeError:
             raise FuzzyError(f"centers: expected a sequence of numbers, got {centers!r}") from None
         if len(values) < 2:
-            raise FuzzyError(f"centers: need at least 2 centres, got {len(values)}")
+            raise FuzzyError(f"centers: need at least 2 centers, got {len(values)}")
         for i in range(1, len(values)):
             if not values[i] > values[i - 1]:
                 raise FuzzyError(f"centers: must be strictly increasing, but centers[{i}]={values[i]!r} "
@@ -81,7 +81,7 @@ class TriangularPartition:
         self._uniform = all(abs((values[i + 1] - values[i]) - step) <= 1e-12 * max(1.0, abs(step))
                             for i in range(self.n - 1))
         self._inv_step = 1.0 / step
-        self.centre_array = np.array(values)  # what the kernels read
+        self.center_array = np.array(values)  # what the kernels read
 
     @classmethod
     def uniform(cls, n: int, low: float = -1.0, high: float = 1.0) -> "TriangularPartition":
@@ -97,7 +97,7 @@ class TriangularPartition:
         """The sets with membership > 0 at ``x``: ``((i, mu_i), (i+1, 1-mu_i))`` or ``((i, 1.0),)``."""
         if not -math.inf < x < math.inf:  # also rejects NaN
             raise FuzzyError(f"input: must be finite, got {x!r}")
-        i, n, mu_i, mu_next = fuzzify(self.centre_array, self._uniform, self._inv_step, float(x))
+        i, n, mu_i, mu_next = fuzzify(self.center_array, self._uniform, self._inv_step, float(x))
         return ((i, mu_i),) if n == 1 else ((i, mu_i), (i + 1, mu_next))
 
     def membership(self, i: int, x: float) -> float:

@@ -13,7 +13,7 @@ Eight PD-like Mamdani FLCs, one per controlled variable:
 Every FLC: e = r - y scaled by K_e and clipped to [-1, 1], error rate c
 scaled by K_c and clipped to [-3, 3], three symmetric triangles N Z P on each
 input and on the output, the 3x3 PD-like rule base u = sat(e + c), min-max
-inference, exact centre of gravity of the union (``fuzzy.section_iv_engine``),
+inference, exact center of gravity of the union (``fuzzy.section_iv_engine``),
 output scaled by K_u.  The paper takes its rule base from its ref. [12],
 which could not be found; the standard PD-like table is our assumption.
 

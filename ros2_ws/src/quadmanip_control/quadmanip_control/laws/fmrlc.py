@@ -170,7 +170,7 @@ class FMRLCController(Controller):
             if rules is None or gains is None:
                 raise FmrlcError(f"{path}: {name}: missing '{name}.rules' or '{name}.gains'")
             if rules.shape != (N_SETS, N_SETS) or not np.all(np.isfinite(rules)):
-                raise FmrlcError(f"{path}: {name}.rules: expected {N_SETS}x{N_SETS} finite centres, "
+                raise FmrlcError(f"{path}: {name}.rules: expected {N_SETS}x{N_SETS} finite centers, "
                                  f"got shape {rules.shape}")
             if gains.shape != (3,) or not np.all(np.isfinite(gains)) or np.any(gains <= 0.0):
                 raise FmrlcError(f"{path}: {name}.gains: expected 3 finite positive numbers (g_e, g_c, g_u)")

@@ -24,7 +24,7 @@ from quadmanip_control.learning.reference_model import ReferenceModel, reference
 
 
 @kernel
-def channel_step(rules, inverse_rules, centres, params, state, fired, learning, tune, r, y):
+def channel_step(rules, inverse_rules, centers, params, state, fired, learning, tune, r, y):
     """LearningChannel.update on arrays: (0, u), or (1, x) if an input x is not finite.
 
     The same kernels as the parts' methods, in the order of the docstring of
@@ -44,19 +44,19 @@ def channel_step(rules, inverse_rules, centres, params, state, fired, learning, 
     if tune:
         auto_tuner_observe(state[TUNER], gains, params[P_WINDOW], params[P_E_FLOOR], params[P_C_FLOOR], e, c)
     uniform, inv_step = params[P_UNIFORM] != 0.0, params[P_INV_STEP]
-    i, n_i, mu_i0, mu_i1 = fuzzify(centres, uniform, inv_step, e * gains[0])
+    i, n_i, mu_i0, mu_i1 = fuzzify(centers, uniform, inv_step, e * gains[0])
     if n_i == 0:
         return 1, e * gains[0]
-    j, n_j, mu_j0, mu_j1 = fuzzify(centres, uniform, inv_step, c * gains[1])
+    j, n_j, mu_j0, mu_j1 = fuzzify(centers, uniform, inv_step, c * gains[1])
     if n_j == 0:
         return 1, c * gains[1]
     u = scaled_weighted_average(rules, i, n_i, mu_i0, mu_i1, j, n_j, mu_j0, mu_j1, True, params[P_G_U])
     p = 0.0
     if learning:
-        jy, n_jy, mu_jy0, mu_jy1 = fuzzify(centres, uniform, inv_step, y_c * params[P_G_YC])
+        jy, n_jy, mu_jy0, mu_jy1 = fuzzify(centers, uniform, inv_step, y_c * params[P_G_YC])
         if n_jy == 0:
             return 1, y_c * params[P_G_YC]
-        iy, n_iy, mu_iy0, mu_iy1 = fuzzify(centres, uniform, inv_step, y_e * params[P_G_YE])
+        iy, n_iy, mu_iy0, mu_iy1 = fuzzify(centers, uniform, inv_step, y_e * params[P_G_YE])
         if n_iy == 0:
             return 1, y_e * params[P_G_YE]
         p = scaled_weighted_average(inverse_rules, iy, n_iy, mu_iy0, mu_iy1, jy, n_jy, mu_jy0, mu_jy1, True,
@@ -108,7 +108,7 @@ class LearningChannel:
                                               history=self._state[HISTORY])
         self.auto_tuner = AutoTuner(self.controller, T_a, period_s, e_floor, c_floor, auto_tune,
                                     state=self._state[TUNER])
-        self._centres = partition.centre_array
+        self._centers = partition.center_array
         params = np.zeros(16)
         params[P_A], params[P_B] = self.reference_model.a, self.reference_model.b
         params[P_INV_T], params[P_WRAP] = 1.0 / self.period_s, float(self.wrap_angle)
@@ -135,7 +135,7 @@ class LearningChannel:
     def update(self, r: float, y: float) -> float:
         """Return u(k) for reference r(k) and measured output y(k)."""
         failed, u = channel_step(
-            self.controller.centers, self.inverse_model.centers, self._centres, self._params, self._state,
+            self.controller.centers, self.inverse_model.centers, self._centers, self._params, self._state,
             self.modifier._fired, self._learning, self.auto_tuner._enabled, float(r), float(y))
         if failed:
             raise FuzzyError(f"input: must be finite, got {u!r}")

@@ -14,7 +14,7 @@ from quadmanip_control.learning.layout import N_SETS, STATE_SIZE
 
 
 @kernel
-def bank_step(rules, inverse_rules, centres, params, state, fired, learning, tune, r, y):
+def bank_step(rules, inverse_rules, centers, params, state, fired, learning, tune, r, y):
     """channel_step for channel k = 0, 1, ... on row k of each stacked array; stops at the first failure.
 
     Returns (-1, 0) if every channel stepped, else (k, x): channel k's input x
@@ -22,7 +22,7 @@ def bank_step(rules, inverse_rules, centres, params, state, fired, learning, tun
     (as when the channels are stepped one by one).
     """
     for k in range(state.shape[0]):
-        failed, x = channel_step(rules[k], inverse_rules[k], centres[k], params[k], state[k], fired[k],
+        failed, x = channel_step(rules[k], inverse_rules[k], centers[k], params[k], state[k], fired[k],
                                   learning[k], tune[k], r[k], y[k])
         if failed:
             return k, x
@@ -41,7 +41,7 @@ class ChannelBank:
 
     def __init__(self, channels: Sequence[LearningChannel]):
         self.channels = tuple(channels)
-        if len({c._centres.shape for c in self.channels}) != 1:
+        if len({c._centers.shape for c in self.channels}) != 1:
             raise FmrlcError("channels: every channel's partition must have the same number of sets")
         n, d_max = len(self.channels), max(c.modifier.d for c in self.channels)
         self.state = np.zeros((n, STATE_SIZE))
@@ -51,13 +51,13 @@ class ChannelBank:
             channel._move_storage(self.state[k], self.rules[k], fired[k, :channel.modifier.d])
         self._fired = fired
         self._inverse_rules = np.stack([c.inverse_model.centers for c in self.channels])
-        self._centres = np.stack([c._centres for c in self.channels])
+        self._centers = np.stack([c._centers for c in self.channels])
         self._params = np.stack([c._params for c in self.channels])
 
     def update(self, r: Tuple[float, ...], y: Tuple[float, ...]) -> None:
         """Step channel k with reference r[k] and output y[k] (tuples of floats); the results are in ``state``."""
         channels = self.channels
-        failed, x = bank_step(self.rules, self._inverse_rules, self._centres, self._params, self.state,
+        failed, x = bank_step(self.rules, self._inverse_rules, self._centers, self._params, self.state,
                                self._fired, tuple([c._learning for c in channels]),
                                tuple([c.auto_tuner._enabled for c in channels]), r, y)
         if failed >= 0:

@@ -73,7 +73,7 @@ class FuzzyController:
 
     @property
     def rule_base(self) -> np.ndarray:
-        """Copy of the normalised output centres, shape (11, 11), [e-set, c-set]."""
+        """Copy of the normalised output centers, shape (11, 11), [e-set, c-set]."""
         return np.array(self.centers, dtype=float)
 
     @rule_base.setter
@@ -82,5 +82,5 @@ class FuzzyController:
         if array.shape != (N_SETS, N_SETS):
             raise FmrlcError(f"rule base: expected shape ({N_SETS}, {N_SETS}), got {array.shape}")
         if not np.all(np.isfinite(array)):
-            raise FmrlcError("rule base: every centre must be finite")
+            raise FmrlcError("rule base: every center must be finite")
         self.centers[:] = array

@@ -10,7 +10,7 @@ class InverseModel:
     """Fuzzy inverse model: y_e, y_c -> p, the input change that would cancel y_e.
 
     Inputs y_e = y_m - y and y_c = (y_e(k) - y_e(k-1))/T scaled by g_ye, g_yc;
-    11 sets each; rule (i, j), i, j in -5..5, has output centre
+    11 sets each; rule (i, j), i, j in -5..5, has output center
     sat[-1,1]((i + j)/5). The sign is positive: every channel's u raises its
     y (thrust raises Z, Ta1 raises phi, ...), so y below y_m (y_e > 0) asks
     for more u. That table is the PD-like table on 11 sets

@@ -14,17 +14,17 @@ from quadmanip_control.learning.layout import Active, kernel_sets
 
 
 class KnowledgeBaseModifier:
-    """Shifts the centres of the rules that fired d steps ago by p(k).
+    """Shifts the centers of the rules that fired d steps ago by p(k).
 
     p is in plant-input units (as the inverse model gives it); the rule base is
-    normalised, so each centre moves by p/g_u, i.e. that rule's own output
+    normalised, so each center moves by p/g_u, i.e. that rule's own output
     moves by exactly p (Passino's code keeps the rules in plant units and adds
     p; this is the same). Every rule with a non-zero premise moves by the full
     amount, unweighted, as Passino does. Dead-band: |p| < deadband * g_p
     (Passino: 0.01) -> no change, which stops drift once y follows y_m.
 
     ``center_limit`` (normalised; None = unbounded, as in Passino's code) keeps
-    every centre inside [-center_limit, center_limit]. With 1.0 the centres
+    every center inside [-center_limit, center_limit]. With 1.0 the centers
     stay in the output universe [-1, 1] the paper gives (V.A), so |u| <= g_u:
     without it a rule that keeps firing while the actuator saturates is pushed
     further at every step (windup) and never comes back.

@@ -11,7 +11,7 @@ base (the quadrotor body) whose motion is given. It returns
   Coriolis and centrifugal terms, the coupling to the other joint's
   acceleration and the base's motion;
 * the interaction force ``F_mq`` (world frame) and moment ``M_mq`` (body
-  frame, about the body centre) that the arm exerts on the quadrotor, the
+  frame, about the body center) that the arm exerts on the quadrotor, the
   terms of eqs. (4)-(9), including the reaction of the joint-1 motor.
 
 Geometry (docs/ARCHITECTURE.md): joint 1 at body point (0, 0, -L0) with axis
@@ -86,7 +86,7 @@ class BaseMotion:
     rotation: Sequence  # (3, 3) body-to-world R (array or row tuples)
     angular_velocity: Sequence[float]  # (3,) body frame (p, q, r), rad/s
     angular_acceleration: Sequence[float]  # (3,) body frame, rad/s^2
-    linear_acceleration: Sequence[float]  # (3,) world-frame acceleration of the body centre, m/s^2
+    linear_acceleration: Sequence[float]  # (3,) world-frame acceleration of the body center, m/s^2
 
 
 @dataclasses.dataclass(frozen=True)
@@ -99,7 +99,7 @@ class ArmTerms:
     N2: float  # N m, eq. (3)
     joint_torques: tuple  # (T_m1, T_m2) = M_i theta_i_ddot - N_i, N m
     interaction_force: np.ndarray  # F_mq, world frame, N
-    interaction_moment: np.ndarray  # M_mq, body frame about the body centre, N m
+    interaction_moment: np.ndarray  # M_mq, body frame about the body center, N m
 
 
 class NominalArm:
@@ -110,7 +110,7 @@ class NominalArm:
         self.L0 = vehicle.base_link_length  # m
         self.L1, self.L2 = vehicle.link_lengths  # m
         self.m1, self.m2 = vehicle.link_masses  # kg
-        # Principal inertias of the rods about their centres, in their own frames.
+        # Principal inertias of the rods about their centers, in their own frames.
         self._I1d = tuple(vehicle.link_inertia(0))  # kg m^2, (Ixx, Iyy, Izz) in frame 1
         self._I2d = tuple(vehicle.link_inertia(1))  # kg m^2, in frame 2
         # The arm as newton_euler takes it: (L0, L1, L2, m1, m2, I1d, I2d), floats.
@@ -161,9 +161,9 @@ def joint_inertias_at(theta2, arm):
     _, L1, L2, m1, m2, I1, I2 = arm
     c2 = math.cos(theta2)
     s2 = math.sin(theta2)
-    # Link 2 about joint-1 axis (x1): its inertia about its centre projected on x1,
-    # plus m2 times the squared distance of its centre from that axis.
-    # In frame 1 the link-2 centre is (-L2/2 s2, 0, -L1 - L2/2 c2) (link along -z2).
+    # Link 2 about joint-1 axis (x1): its inertia about its center projected on x1,
+    # plus m2 times the squared distance of its center from that axis.
+    # In frame 1 the link-2 center is (-L2/2 s2, 0, -L1 - L2/2 c2) (link along -z2).
     i2_axis = I2[0] * c2 * c2 + I2[2] * s2 * s2
     distance = L1 + 0.5 * L2 * c2  # to x1 (y = 0)
     M1 = I1[0] + m1 * ((0.5 * L1) * (0.5 * L1)) + i2_axis + m2 * (distance * distance)
@@ -179,10 +179,10 @@ def newton_euler(R, angular_velocity, angular_acceleration, linear_acceleration,
     Floats and tuples of floats only (a numba kernel: the controller runs it
     twice a step). ``R``: body-to-world rotation as three row tuples;
     ``angular_velocity``, ``angular_acceleration``: the base's, body frame;
-    ``linear_acceleration``: the body centre's, world frame; ``theta*``: the
+    ``linear_acceleration``: the body center's, world frame; ``theta*``: the
     two joints'; ``arm``: ``NominalArm.parameters``. Returns
     ``((tau1, tau2), F_mq, M_mq)``: F_mq in the world frame, M_mq in the body
-    frame about the body centre.
+    frame about the body center.
     """
     L0, L1, L2, m1, m2, I1d, I2d = arm
     w0 = _mv(R, angular_velocity)
@@ -194,17 +194,17 @@ def newton_euler(R, angular_velocity, angular_acceleration, linear_acceleration,
     e2 = (R1[0][1], R1[1][1], R1[2][1])  # joint-2 axis y1, world
 
     # Outward: velocities and accelerations.
-    r_j1 = _scale(-L0, (R[0][2], R[1][2], R[2][2]))  # body centre -> joint 1
+    r_j1 = _scale(-L0, (R[0][2], R[1][2], R[2][2]))  # body center -> joint 1
     acc_j1 = _add3(acc0, _cross(a0, r_j1), _cross(w0, _cross(w0, r_j1)))
     w1 = _add2(w0, _scale(theta_dot[0], e1))
     a1 = _add3(a0, _scale(theta_ddot[0], e1), _cross(w0, _scale(theta_dot[0], e1)))
-    rho1 = _scale(-0.5 * L1, (R1[0][2], R1[1][2], R1[2][2]))  # joint 1 -> link-1 centre
+    rho1 = _scale(-0.5 * L1, (R1[0][2], R1[1][2], R1[2][2]))  # joint 1 -> link-1 center
     r12 = _scale(2.0, rho1)  # joint 1 -> joint 2
     acc_c1 = _add3(acc_j1, _cross(a1, rho1), _cross(w1, _cross(w1, rho1)))
     acc_j2 = _add3(acc_j1, _cross(a1, r12), _cross(w1, _cross(w1, r12)))
     w2 = _add2(w1, _scale(theta_dot[1], e2))
     a2 = _add3(a1, _scale(theta_ddot[1], e2), _cross(w1, _scale(theta_dot[1], e2)))
-    rho2 = _scale(-0.5 * L2, (R2[0][2], R2[1][2], R2[2][2]))  # joint 2 -> link-2 centre
+    rho2 = _scale(-0.5 * L2, (R2[0][2], R2[1][2], R2[2][2]))  # joint 2 -> link-2 center
     acc_c2 = _add3(acc_j2, _cross(a2, rho2), _cross(w2, _cross(w2, rho2)))
 
     # Inward: force, and moment about the joint, that the inner body exerts on each link.
@@ -217,7 +217,7 @@ def newton_euler(R, angular_velocity, angular_acceleration, linear_acceleration,
 
     tau = (_dot(e1, n1), _dot(e2, n2))
     force_world = _scale(-1.0, f1)  # reaction on the body at joint 1
-    moment_world = _add2(_scale(-1.0, n1), _cross(r_j1, force_world))  # about the body centre
+    moment_world = _add2(_scale(-1.0, n1), _cross(r_j1, force_world))  # about the body center
     return tau, force_world, _mtv(R, moment_world)  # moment in the body frame
 
 
@@ -298,7 +298,7 @@ def _cross(a, b):
 
 @kernel
 def _inertia_term(Rk, diag, w, a):
-    """I_w a + w x (I_w w) with I_w = Rk diag(diag) Rk^T (world-frame inertia about the centre)."""
+    """I_w a + w x (I_w w) with I_w = Rk diag(diag) Rk^T (world-frame inertia about the center)."""
     wl = _mtv(Rk, w)
     al = _mtv(Rk, a)
     hl = (diag[0] * wl[0], diag[1] * wl[1], diag[2] * wl[2])

@@ -45,7 +45,7 @@ class NominalVehicle:
         return self.total_mass * self.gravity
 
     def link_inertia(self, i: int) -> tuple:
-        """Principal inertia (Ixx, Iyy, Izz) of link i (0 or 1) about its centre, kg m^2.
+        """Principal inertia (Ixx, Iyy, Izz) of link i (0 or 1) about its center, kg m^2.
 
         Uniform solid rod of length L along its z axis and radius link_radius.
         """

@@ -16,7 +16,7 @@ File schema (``*`` = required; every other key is optional, defaults shown)::
     description: ""               # str, free text
     duration_s: 60.0              # * s, > 0, length of the run
     initial_state:                # vehicle state at t = 0; each entry defaults to zeros
-      position: [0, 0, 0]         # m, X Y Z of the body centre, world frame
+      position: [0, 0, 0]         # m, X Y Z of the body center, world frame
       velocity: [0, 0, 0]         # m/s, world frame
       euler: [0, 0, 0]            # rad, phi theta psi (ZYX), |theta| < pi/2
       euler_rates: [0, 0, 0]      # rad/s
@@ -41,7 +41,7 @@ File schema (``*`` = required; every other key is optional, defaults shown)::
         center_of_mass: [0, 0, -0.15]  # (pick) m, link-2 frame (origin at joint 2);
                                   #   default the gripper, (0, 0, -L2)
         inertia: [1.6e-5, 1.6e-5, 1.6e-5]  # (pick) kg m^2 about the payload's own
-                                  #   centre of mass, link-2 axes: 3 principal moments
+                                  #   center of mass, link-2 axes: 3 principal moments
                                   #   or a 3x3 matrix; default a solid sphere, r = 0.02 m
       - time_s: 40.0
         kind: place               # releases what is held; takes no other keys
@@ -183,9 +183,9 @@ class PayloadEventSpec:
     """A payload pick or place at ``time_s``.
 
     ``center_of_mass`` (m) is in the link-2 frame (origin at joint 2, see
-    docs/ARCHITECTURE.md), ``inertia`` (kg m^2) about the payload's own centre
+    docs/ARCHITECTURE.md), ``inertia`` (kg m^2) about the payload's own center
     of mass in link-2 axes. A place releases what is held: its mass is 0 and
-    its centre of mass and inertia are zeros.
+    its center of mass and inertia are zeros.
     """
 
     time_s: float

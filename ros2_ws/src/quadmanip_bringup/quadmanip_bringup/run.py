@@ -1,0 +1,160 @@
+"""Run one scenario with one controller, through the ROS graph or in-process, and return its outcome.
+
+The one entry point the command line, the reproduction, sweeps and the bench
+use: :func:`run_scenario` flies the scenario, writes ``metrics.json`` and the
+plots into ``out_dir`` (and, through the graph, the bag and the nodes' logs),
+and returns a :class:`RunOutcome`. A failed graph run, or one whose
+simulator engaged the realtime failsafe, still writes ``metrics.json``, with a
+``failure`` entry, from whatever the bag holds, then raises :class:`RunFailed`.
+Test-only faults are passed as a :class:`FaultInjection`.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import os
+import time
+from typing import Dict, Optional
+
+import numpy
+
+from quadmanip_control.laws.registry import make_controller
+from quadmanip_control.reference.scenario import load_scenario
+
+from quadmanip_bringup.bag_reader import read_bag
+from quadmanip_bringup.graph import CONTROLLER_EXECUTABLES, GraphRunConfig, GraphRunError, run_graph
+from quadmanip_bringup.metrics import failure_entry, run_metrics
+from quadmanip_bringup.plots import write_run_plots
+from quadmanip_bringup.progress import ProgressBar
+from quadmanip_bringup.runner import run_in_process
+from quadmanip_bringup.time_series import TimeSeries
+
+
+class RunFailed(GraphRunError):
+    """A graph run failed or engaged a failsafe; metrics.json (with its ``failure`` entry) was written.
+
+    A GraphRunError (``node``, ``kind``, ``sim_time_s``), so callers catching that keep working.
+    """
+
+    def __init__(self, message: str, failure: dict, metrics: Optional[dict] = None):
+        super().__init__(message, node=failure.get("node"), kind=failure.get("kind", "startup"),
+                         sim_time_s=failure.get("sim_time_s"))
+        self.failure, self.metrics = failure, metrics
+
+
+@dataclasses.dataclass
+class FaultInjection:
+    """Test-only faults for a graph run (``quadmanip run --drop-commands/--command-delay/--kill``)."""
+
+    drop_commands: float = 0.0  # fraction of the controller's commands not published (fixed seed)
+    command_delay_s: float = 0.0  # wall s each command is held back by the controller
+    kill_at: Dict[str, float] = dataclasses.field(default_factory=dict)  # executable -> sim s (SIGKILL)
+    seed: int = 0
+
+    def controller_parameters(self) -> Dict[str, object]:
+        if not self.drop_commands and not self.command_delay_s:
+            return {}
+        return {"fault_drop_probability": float(self.drop_commands), "fault_seed": int(self.seed),
+                "fault_command_delay_s": float(self.command_delay_s)}
+
+    @property
+    def any(self) -> bool:
+        return bool(self.controller_parameters() or self.kill_at)
+
+
+@dataclasses.dataclass
+class RunOutcome:
+    metrics: dict  # the content of metrics.json
+    series: TimeSeries  # one row per state: from the bag (graph) or the runner (in-process)
+    out_dir: str
+
+
+def run_scenario(scenario_name: str, controller: str, out_dir: str, mode: str = "lockstep",
+                 in_process: bool = False, duration_s: Optional[float] = None, quiet: bool = False,
+                 real_time_factor: float = 1.0, faults: Optional[FaultInjection] = None) -> RunOutcome:
+    """Fly ``scenario_name`` (a name or a YAML path) with the law ``controller``; outputs go into ``out_dir``.
+
+    ``mode`` is lockstep or realtime (graph only); ``duration_s`` stops
+    earlier than the scenario's end; ``quiet`` hides the progress line.
+    """
+    faults = faults or FaultInjection()
+    if in_process and faults.any:
+        raise ValueError("fault injection needs the graph, not an in-process run")
+    scenario = load_scenario(scenario_name)
+    total = scenario.duration_s if duration_s is None else min(duration_s, scenario.duration_s)
+    progress = None if quiet else ProgressBar(total, f"{scenario.name}/{controller}")
+    os.makedirs(out_dir, exist_ok=True)
+    failsafe = None
+    if in_process:
+        start = time.perf_counter()
+        report = None if progress is None else (lambda _step, t: progress(t, time.perf_counter() - start))
+        result = run_in_process(scenario, make_controller(controller), duration_s=total, on_step=report)
+        series, wall, messages, mode = result.series, result.wall_time_s, {}, "in-process"
+    else:
+        executable = CONTROLLER_EXECUTABLES.get(controller, controller)
+        extra = {executable: faults.controller_parameters()} if faults.controller_parameters() else {}
+        start = time.perf_counter()
+        try:
+            outcome = run_graph(GraphRunConfig(scenario=scenario_name, controller=controller, out_dir=out_dir,
+                                               mode=mode, duration_s=duration_s, real_time_factor=real_time_factor,
+                                               extra_parameters=extra, kill_at=dict(faults.kill_at)),
+                                progress=progress)
+        except GraphRunError as error:
+            if progress is not None:
+                progress.done()
+            failure = failure_entry(error.kind, error.node, error.sim_time_s, str(error))
+            metrics = _failed_run_metrics(os.path.join(out_dir, "bag"), scenario, controller, mode,
+                                          time.perf_counter() - start, failure)
+            raise RunFailed(str(error), failure, metrics) from error
+        series, _counts, _types = read_bag(outcome.bag_dir)
+        wall = outcome.wall_time_s
+        topics = sorted(set(outcome.published) | set(outcome.recorded))
+        messages = {topic: {"published": outcome.published.get(topic, 0), "recorded": outcome.recorded.get(topic, 0)}
+                    for topic in topics}
+        if outcome.failsafe and outcome.failsafe.get("engagements"):
+            failsafe = outcome.failsafe
+    if progress is not None:
+        progress(total, wall)
+        progress.done()
+    metrics = run_metrics(series, scenario, controller, mode, wall, messages, duration_s=total)
+    if failsafe is not None:
+        metrics["failure"] = failure_entry(
+            "failsafe", f"quadmanip_control/{executable}", failsafe.get("first_time_s"),
+            f"realtime failsafe engaged {failsafe['engagements']} time(s): commands older than the simulator's "
+            f"command_timeout_periods (see logs/simulator.log)")
+    write_metrics(metrics, out_dir)
+    write_run_plots(series, out_dir, controller.upper(), f"{scenario.name} — {controller.upper()}",
+                    event_times(scenario))
+    if failsafe is not None:
+        raise RunFailed(metrics["failure"]["message"], metrics["failure"], metrics)
+    return RunOutcome(metrics, series, out_dir)
+
+
+def event_times(scenario) -> list:
+    """The sim times of the scenario's payload events, for the plots."""
+    return [event.time_s for event in scenario.events]
+
+
+def write_metrics(metrics: dict, out_dir: str) -> str:
+    path = os.path.join(out_dir, "metrics.json")
+    with open(path, "w", encoding="utf-8") as stream:
+        json.dump(metrics, stream, indent=2)
+    return path
+
+
+def _failed_run_metrics(bag_dir: str, scenario, controller: str, mode: str, wall_s: float, failure: dict) -> dict:
+    """metrics.json of a failed run: the usual metrics over what the bag recorded, plus ``failure``."""
+    metrics: dict = {}
+    try:
+        series, counts, _types = read_bag(bag_dir)
+        if len(series):
+            metrics = run_metrics(series, scenario, controller, mode, wall_s,
+                                  {topic: {"recorded": n} for topic, n in counts.items()},
+                                  duration_s=float(numpy.ravel(series.t)[-1]))
+    except Exception as error:  # noqa: BLE001  (no bag, or an empty one: the failure entry still says why)
+        metrics = {"scenario": scenario.name, "controller": controller, "mode": mode,
+                   "bag_error": f"{type(error).__name__}: {error}"}
+    metrics["failure"] = failure
+    write_metrics(metrics, os.path.dirname(bag_dir))
+    return metrics
