@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Benchmark one FMRLC step: six learning channels + FLCx, FLCy + the mixer (issue 6).
+"""Benchmark one FMRLC step: six learning channels + FLCx, FLCy + the mixer.
 
 Target: <= 100 us per step in CPython on this machine. Not a test: it prints
 the figure and the machine, and exits non-zero only if the target is missed

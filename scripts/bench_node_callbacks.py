@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Benchmark the Python work of the three lockstep nodes per step, without DDS delivery (issue 9).
+"""Benchmark the Python work of the three lockstep nodes per step, without DDS delivery.
 
 The simulator, a controller and the trajectory node are built in this
 process (real rclpy nodes, real parameters and cores); their publishers are

@@ -13,7 +13,7 @@ the cost on an idle core; the throughput run is one plain wall-clock run.
 ``--clock cpu`` times with this thread's CPU time instead of wall time
 (steadier on a machine shared with other work).
 
-Usage: scripts/bench_plant.py [--seconds 2.0] [--period-ns 2000000] [--clock wall|cpu]
+Usage (with the workspace sourced: source scripts/env.sh): scripts/bench_plant.py [--seconds 2.0] [--period-ns 2000000] [--clock wall|cpu]
 """
 
 from __future__ import annotations
@@ -21,22 +21,17 @@ from __future__ import annotations
 import argparse
 import os
 import platform
-import sys
 import time
 
-for _package in ("quadmanip_sim", "quadmanip_bringup"):
-    _SRC = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "ros2_ws", "src", _package)
-    if _SRC not in sys.path:
-        sys.path.insert(0, _SRC)
+import numpy as np
 
-import numpy as np  # noqa: E402
-
-from quadmanip_bringup.bench import cpu_model  # noqa: E402
-from quadmanip_sim.integrator import rk4_advance  # noqa: E402
-from quadmanip_common.jit import ENABLED as JIT  # noqa: E402
-from quadmanip_sim.params import load_plant_params  # noqa: E402
-from quadmanip_sim.plant import InitialState, Plant  # noqa: E402
-from quadmanip_sim.simulation import Simulation  # noqa: E402
+from quadmanip_bringup.bench import cpu_model
+from quadmanip_common.jit import ENABLED as JIT
+from quadmanip_common.protocol import DEFAULT_PERIOD_NS
+from quadmanip_sim.integrator import rk4_advance
+from quadmanip_sim.params import load_plant_params
+from quadmanip_sim.plant import InitialState, Plant
+from quadmanip_sim.simulation import Simulation
 
 
 CLOCK = time.perf_counter
@@ -56,7 +51,8 @@ def best_of(fn, repeats: int, number: int) -> float:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seconds", type=float, default=2.0, help="simulated seconds for the throughput run")
-    parser.add_argument("--period-ns", type=int, default=2_000_000, help="publish period, ns (default 500 Hz)")
+    parser.add_argument("--period-ns", type=int, default=DEFAULT_PERIOD_NS,
+                        help="publish period, ns (default 2 000 000: 500 Hz)")
     parser.add_argument("--clock", choices=("wall", "cpu"), default="wall",
                         help="time the best-of batches with wall time or this thread's CPU time")
     args = parser.parse_args()

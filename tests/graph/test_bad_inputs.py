@@ -1,4 +1,4 @@
-"""The bad-input suite (issue 10): bad messages, parameters and files reach the nodes; each is named and refused.
+"""The bad-input suite: bad messages, parameters and files reach the nodes; each is named and refused.
 
 Three groups, each reusing its started processes:
 - start-up configuration (parameters, files): every case's node starts at once, in parallel, and must exit

@@ -1,4 +1,4 @@
-"""Fault injection through ``quadmanip run`` (issue 10): each fault is detected, named, and recorded.
+"""Fault injection through ``quadmanip run``: each fault is detected, named, and recorded.
 
 Each run is a few seconds of sim time of `hover`: a dropped command stalls a
 lockstep run and the verdict names the controller; a delayed command in

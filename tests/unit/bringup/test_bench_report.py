@@ -1,4 +1,4 @@
-"""`quadmanip bench` in its quick configuration: the report has issue 9's keys and sane values."""
+"""`quadmanip bench` in its quick configuration: the report has its documented keys and sane values."""
 
 import json
 import math

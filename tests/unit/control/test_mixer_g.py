@@ -6,7 +6,7 @@ import pytest
 from quadmanip_control.models.mixer import Mixer, MixerError
 from quadmanip_control.models.vehicle import load_nominal_vehicle
 
-B, D, KD = 54.2e-6, 0.24, 1.1e-6  # N s^2, m, N m s^2 (DESIGN.md baseline)
+B, D, KD = 54.2e-6, 0.24, 1.1e-6  # N s^2, m, N m s^2 (docs/MODEL.md baseline)
 W_MAX = 400.0  # rad/s
 
 

@@ -1,4 +1,4 @@
-"""The plant core's fast path (issue 9) computes the same physics as the plain equations.
+"""The plant core's fast path computes the same physics as the plain equations.
 
 The fast path prepares the input-independent terms of a state once, solves
 M_u y = Q_u - h_u by eliminating the linear block (Schur complement) with a

@@ -13,6 +13,8 @@ from typing import Dict, Tuple
 import numpy as np
 from rosbags.rosbag2 import Reader
 
+from quadmanip_common.protocol import time_ns_from_stamp
+
 from quadmanip_bringup.bag_types import quadmanip_typestore
 from quadmanip_bringup.time_series import COLUMNS, STATE_FIELDS, TimeSeries
 
@@ -46,7 +48,7 @@ def read_bag(bag_dir: str) -> Tuple[TimeSeries, Dict[str, int], Dict[str, str]]:
     for row, step in enumerate(steps):
         state = states[step]
         columns["step"][row] = step
-        columns["t"][row] = (state.header.stamp.sec * 1_000_000_000 + state.header.stamp.nanosec) / 1e9
+        columns["t"][row] = time_ns_from_stamp(state.header.stamp.sec, state.header.stamp.nanosec) / 1e9
         for name in STATE_FIELDS:
             columns[name][row] = getattr(state, name)
         columns["payload_mass"][row] = state.payload_mass

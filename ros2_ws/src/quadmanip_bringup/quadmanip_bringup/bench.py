@@ -63,8 +63,9 @@ from quadmanip_sim.state_messages import state_bytes
 
 from quadmanip_bringup.bench_pong import MESSAGE_OBJECTS_FLAG, PING_TOPIC, PONG_TOPIC
 from quadmanip_bringup.conversions import scheduled_event_from_spec
-from quadmanip_bringup.graph import GraphRunConfig, run_graph
+from quadmanip_bringup.graph import GraphRunOutcome
 from quadmanip_bringup.processes import reserved_domain, ros_environment
+from quadmanip_bringup.run import RunFailed, run_scenario
 from quadmanip_bringup.runner import initial_state_from_scenario, measurement_from_observation, run_in_process
 
 REPORT_KEYS = ("dds_round_trip_us", "lockstep_rtf", "lockstep_ratio_to_bound", "in_process_rtf",
@@ -222,7 +223,7 @@ def _serialized_size(msg) -> int:
 class GraphSample:
     """A graph run with the wall time of its steady part (see :func:`timed_graph_run`)."""
 
-    outcome: object  # GraphRunOutcome
+    outcome: GraphRunOutcome
     steady_sim_s: float  # 0 when the launcher saw too little progress to time
     steady_wall_s: float
 
@@ -248,9 +249,13 @@ def timed_graph_run(scenario: str, controller: str, out_dir: str, mode: str, dur
         if sim_s > 0.0 and (not samples or sim_s > samples[-1][0]):  # running, and moved since the last sample
             samples.append((sim_s, wall_s))
 
-    outcome = run_graph(GraphRunConfig(scenario=scenario, controller=controller, out_dir=out_dir, mode=mode,
-                                       duration_s=duration_s, real_time_factor=1.0),
-                        progress=progress)
+    try:
+        outcome = run_scenario(scenario, controller, out_dir, mode=mode, duration_s=duration_s,
+                               progress=progress, plots=False).graph
+    except RunFailed as failed:  # a realtime failsafe: the run went to its end, and the bench reports it
+        if failed.outcome is None:
+            raise
+        outcome = failed.outcome.graph
     if len(samples) < 2:
         return GraphSample(outcome, 0.0, 0.0)
     (sim0, wall0), (sim1, wall1) = samples[0], samples[-1]

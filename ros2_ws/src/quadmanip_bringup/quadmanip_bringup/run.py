@@ -15,7 +15,7 @@ import dataclasses
 import json
 import os
 import time
-from typing import Dict, Optional
+from typing import Callable, Dict, Optional
 
 import numpy
 
@@ -23,7 +23,7 @@ from quadmanip_control.laws.registry import make_controller
 from quadmanip_control.reference.scenario import load_scenario
 
 from quadmanip_bringup.bag_reader import read_bag
-from quadmanip_bringup.graph import CONTROLLER_EXECUTABLES, GraphRunConfig, GraphRunError, run_graph
+from quadmanip_bringup.graph import CONTROLLER_EXECUTABLES, GraphRunConfig, GraphRunError, GraphRunOutcome, run_graph
 from quadmanip_bringup.metrics import failure_entry, run_metrics
 from quadmanip_bringup.plots import write_run_plots
 from quadmanip_bringup.progress import ProgressBar
@@ -35,12 +35,14 @@ class RunFailed(GraphRunError):
     """A graph run failed or engaged a failsafe; metrics.json (with its ``failure`` entry) was written.
 
     A GraphRunError (``node``, ``kind``, ``sim_time_s``), so callers catching that keep working.
+    ``outcome`` is the run's RunOutcome where the run went to its end (a failsafe engaged), else None.
     """
 
-    def __init__(self, message: str, failure: dict, metrics: Optional[dict] = None):
+    def __init__(self, message: str, failure: dict, metrics: Optional[dict] = None,
+                 outcome: Optional["RunOutcome"] = None):
         super().__init__(message, node=failure.get("node"), kind=failure.get("kind", "startup"),
                          sim_time_s=failure.get("sim_time_s"))
-        self.failure, self.metrics = failure, metrics
+        self.failure, self.metrics, self.outcome = failure, metrics, outcome
 
 
 @dataclasses.dataclass
@@ -68,24 +70,29 @@ class RunOutcome:
     metrics: dict  # the content of metrics.json
     series: TimeSeries  # one row per state: from the bag (graph) or the runner (in-process)
     out_dir: str
+    graph: Optional[GraphRunOutcome] = None  # the launcher's account of a graph run (counts, memory, logs)
 
 
 def run_scenario(scenario_name: str, controller: str, out_dir: str, mode: str = "lockstep",
                  in_process: bool = False, duration_s: Optional[float] = None, quiet: bool = False,
-                 real_time_factor: float = 1.0, faults: Optional[FaultInjection] = None) -> RunOutcome:
+                 real_time_factor: float = 1.0, faults: Optional[FaultInjection] = None,
+                 progress: Optional[Callable[[float, float], None]] = None, plots: bool = True) -> RunOutcome:
     """Fly ``scenario_name`` (a name or a YAML path) with the law ``controller``; outputs go into ``out_dir``.
 
     ``mode`` is lockstep or realtime (graph only); ``duration_s`` stops
-    earlier than the scenario's end; ``quiet`` hides the progress line.
+    earlier than the scenario's end; ``quiet`` hides the progress line;
+    ``progress(sim_s, wall_s)``, if given, is called instead of it while the
+    run goes; ``plots=False`` writes metrics.json only.
     """
     faults = faults or FaultInjection()
     if in_process and faults.any:
         raise ValueError("fault injection needs the graph, not an in-process run")
     scenario = load_scenario(scenario_name)
     total = scenario.duration_s if duration_s is None else min(duration_s, scenario.duration_s)
-    progress = None if quiet else ProgressBar(total, f"{scenario.name}/{controller}")
+    bar = None if quiet or progress is not None else ProgressBar(total, f"{scenario.name}/{controller}")
+    progress = progress or bar
     os.makedirs(out_dir, exist_ok=True)
-    failsafe = None
+    failsafe, outcome = None, None
     if in_process:
         start = time.perf_counter()
         report = None if progress is None else (lambda _step, t: progress(t, time.perf_counter() - start))
@@ -101,8 +108,8 @@ def run_scenario(scenario_name: str, controller: str, out_dir: str, mode: str = 
                                                extra_parameters=extra, kill_at=dict(faults.kill_at)),
                                 progress=progress)
         except GraphRunError as error:
-            if progress is not None:
-                progress.done()
+            if bar is not None:
+                bar.done()
             failure = failure_entry(error.kind, error.node, error.sim_time_s, str(error))
             metrics = _failed_run_metrics(os.path.join(out_dir, "bag"), scenario, controller, mode,
                                           time.perf_counter() - start, failure)
@@ -114,9 +121,9 @@ def run_scenario(scenario_name: str, controller: str, out_dir: str, mode: str = 
                     for topic in topics}
         if outcome.failsafe and outcome.failsafe.get("engagements"):
             failsafe = outcome.failsafe
-    if progress is not None:
-        progress(total, wall)
-        progress.done()
+    if bar is not None:
+        bar(total, wall)
+        bar.done()
     metrics = run_metrics(series, scenario, controller, mode, wall, messages, duration_s=total)
     if failsafe is not None:
         metrics["failure"] = failure_entry(
@@ -124,11 +131,13 @@ def run_scenario(scenario_name: str, controller: str, out_dir: str, mode: str = 
             f"realtime failsafe engaged {failsafe['engagements']} time(s): commands older than the simulator's "
             f"command_timeout_periods (see logs/simulator.log)")
     write_metrics(metrics, out_dir)
-    write_run_plots(series, out_dir, controller.upper(), f"{scenario.name} — {controller.upper()}",
-                    event_times(scenario))
+    if plots:
+        write_run_plots(series, out_dir, controller.upper(), f"{scenario.name} — {controller.upper()}",
+                        event_times(scenario))
+    result = RunOutcome(metrics, series, out_dir, outcome)
     if failsafe is not None:
-        raise RunFailed(metrics["failure"]["message"], metrics["failure"], metrics)
-    return RunOutcome(metrics, series, out_dir)
+        raise RunFailed(metrics["failure"]["message"], metrics["failure"], metrics, result)
+    return result
 
 
 def event_times(scenario) -> list:

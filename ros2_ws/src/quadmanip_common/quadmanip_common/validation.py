@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 import numbers
-from typing import Any, Optional
+from typing import Any, Iterable, Mapping, Optional
 
 
 def number_problem(value: Any) -> Optional[str]:
@@ -42,6 +42,19 @@ def finite_number(value: Any, name: str, error: type = ValueError, *, minimum: O
     if minimum is not None and not value >= minimum:
         raise error(f"{name}: must be >= {minimum:g}, got {value!r}")
     return value
+
+
+def check_keys(data: Any, fields: Iterable[str], source: str, error: type = ValueError) -> None:
+    """``data`` is a mapping with exactly the keys ``fields``, or ``error`` naming ``source`` and the keys."""
+    if not isinstance(data, Mapping):
+        raise error(f"{source}: expected a mapping of keys, got {type(data).__name__}")
+    fields = set(fields)
+    unknown = sorted(set(data) - fields)
+    if unknown:
+        raise error(f"{source}: unknown key(s) {unknown}; known: {sorted(fields)}")
+    missing = sorted(fields - set(data))
+    if missing:
+        raise error(f"{source}: missing key(s) {missing}")
 
 
 def finite_numbers(value: Any, name: str, count: int, error: type = ValueError) -> tuple:

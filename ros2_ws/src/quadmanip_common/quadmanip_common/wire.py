@@ -10,7 +10,7 @@ field names, so node code reads ``state.header.stamp.sec`` or
 
 from __future__ import annotations
 
-from quadmanip_msgs.cdr import CdrError, MessageCodec  # noqa: F401 (CdrError: what decode raises)
+from quadmanip_msgs.cdr import CdrError, MessageCodec  # noqa: F401 (CdrError: what decode raises, for the nodes)
 from quadmanip_msgs.msg import ActuatorCommand, ControllerStatus, ScenarioStatus, Setpoint, State
 from rosgraph_msgs.msg import Clock
 

@@ -1,6 +1,6 @@
 """Rigid multibody dynamics of the quadrotor, its 2-link arm and the payload.
 
-The truth model of the bench (DESIGN.md, "The plant"): three rigid bodies
+The truth model of the bench (docs/MODEL.md, "The plant"): three rigid bodies
 
 * body 0, the quadrotor with the fixed massless base link L0 (center of mass
   at the body center, inertia ``params.inertia``);

@@ -15,7 +15,7 @@ from typing import Any, Mapping, Tuple, Union
 import numpy as np
 
 from quadmanip_common.config_files import config_file, read_yaml
-from quadmanip_common.validation import finite_number, finite_numbers
+from quadmanip_common.validation import check_keys, finite_number, finite_numbers
 
 
 class PlantParameterError(ValueError):
@@ -133,15 +133,8 @@ def _validated(p: PlantParams) -> dict:
 
 
 def plant_params_from_mapping(data: Mapping[str, Any], source: str = "<mapping>") -> PlantParams:
-    if not isinstance(data, Mapping):
-        raise PlantParameterError(f"{source}: expected a mapping of keys, got {type(data).__name__}")
     fields = {f.name for f in dataclasses.fields(PlantParams)}
-    unknown = sorted(set(data) - fields)
-    if unknown:
-        raise PlantParameterError(f"{source}: unknown key(s) {unknown}; known: {sorted(fields)}")
-    missing = sorted(fields - set(data))
-    if missing:
-        raise PlantParameterError(f"{source}: missing key(s) {missing}")
+    check_keys(data, fields, source, PlantParameterError)
     try:
         return PlantParams(**{key: data[key] for key in fields})
     except PlantParameterError as error:

@@ -16,9 +16,7 @@ N_SETS = 11  # sets per input universe (paper V.A)
 # Active sets of one input: ((index, membership), ...), at most two entries.
 Active = Tuple[Tuple[int, float], ...]
 
-# A channel's numeric state, one float array (so one kernel argument); each part holds a view of its slice.
-# The first seven entries are the last step's diagnostics in the field order of
-# interfaces.ChannelStatus (error, output, g_e, g_c, y_m, y_e, p), so a row is a ChannelStatus.
+# A channel's state array, by slice.
 OUT_E, OUT_U = 0, 1  # e(k) = r - y, u(k)
 GAINS = slice(2, 4)  # g_e, g_c of the fuzzy controller (the auto-tuner rewrites them)
 OUT_Y_M, OUT_Y_E, OUT_P = 4, 5, 6  # y_m(k), y_e(k), p(k)

@@ -7,11 +7,11 @@ a controller never sees the plant's parameters, and never the payload.
 from __future__ import annotations
 
 import dataclasses
-import math
 from typing import Any, Mapping, Union
 
 
 from quadmanip_common.config_files import config_file, read_yaml
+from quadmanip_common.validation import check_keys, finite_number
 
 
 class VehicleModelError(ValueError):
@@ -60,36 +60,21 @@ _VECTORS = {"inertia": 3, "link_lengths": 2, "link_masses": 2, "rotor_speed_limi
             "joint_torque_limit": 2}
 
 
-def _as_float(value: Any, key: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise VehicleModelError(f"{key}: expected a number, got {value!r}")
-    value = float(value)
-    if not math.isfinite(value):
-        raise VehicleModelError(f"{key}: must be finite, got {value!r}")
-    return value
-
-
 def nominal_vehicle_from_mapping(data: Mapping[str, Any], source: str = "<mapping>") -> NominalVehicle:
-    if not isinstance(data, Mapping):
-        raise VehicleModelError(f"{source}: expected a mapping of keys, got {type(data).__name__}")
     fields = {f.name for f in dataclasses.fields(NominalVehicle)}
-    unknown = sorted(set(data) - fields)
-    if unknown:
-        raise VehicleModelError(f"{source}: unknown key(s) {unknown}; known: {sorted(fields)}")
-    missing = sorted(fields - set(data))
-    if missing:
-        raise VehicleModelError(f"{source}: missing key(s) {missing}")
+    check_keys(data, fields, source, VehicleModelError)
     values = {}
     for key in fields:
         if key in _VECTORS:
             seq = data[key]
             if not isinstance(seq, (list, tuple)) or len(seq) != _VECTORS[key]:
                 raise VehicleModelError(f"{source}: {key}: expected a list of {_VECTORS[key]} numbers, got {seq!r}")
-            values[key] = tuple(_as_float(v, f"{source}: {key}[{i}]") for i, v in enumerate(seq))
+            values[key] = tuple(finite_number(v, f"{source}: {key}[{i}]", VehicleModelError)
+                                for i, v in enumerate(seq))
             if key != "rotor_speed_limits" and min(values[key]) <= 0.0:
                 raise VehicleModelError(f"{source}: {key}: every entry must be > 0, got {seq!r}")
         else:
-            values[key] = _as_float(data[key], f"{source}: {key}")
+            values[key] = finite_number(data[key], f"{source}: {key}", VehicleModelError)
             if key in _POSITIVE and values[key] <= 0.0:
                 raise VehicleModelError(f"{source}: {key}: must be > 0, got {data[key]!r}")
     low, high = values["rotor_speed_limits"]

@@ -124,7 +124,7 @@ class ControllerNode(Node):
             description="wall s a state waits for its setpoint before the last valid one is held")).value
         self.stats_file = self.declare_parameter("stats_file", "", ParameterDescriptor(
             description="optional JSON file for the per-topic publish counts written at shutdown")).value
-        # Test-only fault injection (issue 10; `quadmanip run --drop-commands/--command-delay`): off by default.
+        # Test-only fault injection (`quadmanip run --drop-commands/--command-delay`): off by default.
         self.fault_drop_probability = self.declare_parameter("fault_drop_probability", 0.0, ParameterDescriptor(
             description="TEST-ONLY fault injection: fraction of commands not published (0 = none), 0..1")).value
         fault_seed = self.declare_parameter("fault_seed", 0, ParameterDescriptor(

@@ -75,7 +75,7 @@ from quadmanip_control.interfaces import Reference
 from quadmanip_control.reference.trajectory import ChannelSchedule, QuinticSegment, TrajectoryError
 
 
-# m, link-2 frame: the gripper at (0, 0, -L2), L2 = 0.15 m (DESIGN.md baseline). A control-side
+# m, link-2 frame: the gripper at (0, 0, -L2), L2 = 0.15 m (docs/MODEL.md baseline). A control-side
 # module may not read the plant's parameters, so a file for another arm states center_of_mass.
 GRIPPER_CENTER_OF_MASS = (0.0, 0.0, -0.15)
 DEFAULT_PAYLOAD_RADIUS = 0.02  # m, radius of the solid sphere assumed when no inertia is given (assumption)

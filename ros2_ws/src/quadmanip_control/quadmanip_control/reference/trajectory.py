@@ -16,8 +16,9 @@ from __future__ import annotations
 
 import bisect
 import math
-import numbers
 from typing import Iterable, Optional, Tuple
+
+from quadmanip_common.validation import finite_number
 
 Derivatives = Tuple[float, float, float, float, float]  # p, v, a, j, s
 
@@ -33,12 +34,7 @@ class TrajectoryError(ValueError):
 
 
 def _finite(name: str, value: float) -> float:
-    if isinstance(value, bool) or not isinstance(value, numbers.Real):
-        raise TrajectoryError(f"{name}: expected a number, got {value!r}")
-    value = float(value)
-    if not math.isfinite(value):
-        raise TrajectoryError(f"{name}: must be finite, got {value!r}")
-    return value
+    return finite_number(value, name, TrajectoryError)
 
 
 class QuinticSegment:
