@@ -6,6 +6,9 @@ create nodes, spin, and start installed node executables the way
 ``ros2 run`` resolves them. Everything it started is torn down afterwards;
 the logs of started processes are printed when the test failed.
 
+``busy_cores`` holds every core with a busy loop (``sh -c 'while :; do :; done'``)
+for the test's duration, as other work on a CI machine or a laptop would.
+
 ``run_script`` runs a Python snippet in a fresh interpreter with the
 numba kernels compiled or not (``QUADMANIP_JIT`` is read at import) and
 returns the JSON it printed.
@@ -133,3 +136,15 @@ def run_script():
         return json.loads(done.stdout)
 
     return run
+
+
+@pytest.fixture
+def busy_cores():
+    """One busy-loop process per core, killed after the test: the machine is busy while the test runs."""
+    loops = [subprocess.Popen(["sh", "-c", "while :; do :; done"]) for _ in range(os.cpu_count() or 1)]
+    try:
+        yield len(loops)
+    finally:
+        for loop in loops:
+            loop.kill()
+            loop.wait()

@@ -1,7 +1,11 @@
 """Read a recorded bag back into a :class:`TimeSeries` (and count its messages).
 
 States, setpoints, commands and controller statuses are joined on their
-``step``; a state re-sent by the lockstep simulator is kept once.
+``step``; a state re-sent by the lockstep simulator is kept once. A run
+starts at step 0, so every step from 0 to the last state's has a row: one
+whose state the bag lacks is a row of NaN (its time is step x period), and
+the series' ``missing`` lists it, with the states that lack their setpoint or
+their command (the last state excepted: the run ended there).
 """
 
 from __future__ import annotations
@@ -43,10 +47,17 @@ def read_bag(bag_dir: str) -> Tuple[TimeSeries, Dict[str, int], Dict[str, str]]:
                 continue
             msg = typestore.deserialize_cdr(raw, connection.msgtype)
             table.setdefault(int(msg.step), msg)  # the first copy of a re-sent state
-    steps = sorted(states)
-    columns = {name: np.full((len(steps), width), np.nan) for name, width in COLUMNS.items()}
-    for row, step in enumerate(steps):
-        state = states[step]
+    last = max(states) if states else -1
+    period_ns = _period_ns(states)
+    columns = {name: np.full((last + 1, width), np.nan) for name, width in COLUMNS.items()}
+    missing = {"states": [step for step in range(last + 1) if step not in states],
+               "setpoints": [step for step in states if step not in setpoints],
+               "commands": [step for step in states if step not in commands and step != last]}
+    for step in missing["states"]:
+        columns["step"][step] = step
+        columns["t"][step] = step * period_ns / 1e9
+    for step, state in sorted(states.items()):
+        row = step  # every step has its row
         columns["step"][row] = step
         columns["t"][row] = time_ns_from_stamp(state.header.stamp.sec, state.header.stamp.nanosec) / 1e9
         for name in STATE_FIELDS:
@@ -60,4 +71,18 @@ def read_bag(bag_dir: str) -> Tuple[TimeSeries, Dict[str, int], Dict[str, str]]:
             columns["command_joint_torques"][row] = commands[step].joint_torques
         if step in statuses:
             columns["mixer_saturated"][row] = float(statuses[step].mixer_saturated)
-    return TimeSeries(columns=columns), dict(counts), types
+    return TimeSeries(columns=columns, missing=missing), dict(counts), types
+
+
+def _period_ns(states) -> int:
+    """The simulator period, from any state after step 0 (its stamp is step x period exactly)."""
+    for step, state in states.items():
+        if step > 0:
+            return time_ns_from_stamp(state.header.stamp.sec, state.header.stamp.nanosec) // step
+    return 0
+
+
+def describe_missing(series: TimeSeries) -> str:
+    """One line saying what a series read from a bag lacks ("" when complete)."""
+    parts = [f"{len(steps)} {kind} (first at step {steps[0]})" for kind, steps in series.missing.items() if steps]
+    return ("the bag misses " + ", ".join(parts)) if parts else ""

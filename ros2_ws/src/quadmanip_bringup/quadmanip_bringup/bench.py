@@ -65,7 +65,7 @@ from quadmanip_bringup.bench_pong import MESSAGE_OBJECTS_FLAG, PING_TOPIC, PONG_
 from quadmanip_bringup.conversions import scheduled_event_from_spec
 from quadmanip_bringup.graph import GraphRunOutcome
 from quadmanip_bringup.processes import reserved_domain, ros_environment
-from quadmanip_bringup.run import RunFailed, run_scenario
+from quadmanip_bringup.run import RunFailed, recording_loss, run_scenario
 from quadmanip_bringup.runner import initial_state_from_scenario, measurement_from_observation, run_in_process
 
 REPORT_KEYS = ("dds_round_trip_us", "lockstep_rtf", "lockstep_ratio_to_bound", "in_process_rtf",
@@ -262,15 +262,6 @@ def timed_graph_run(scenario: str, controller: str, out_dir: str, mode: str, dur
     return GraphSample(outcome, sim1 - sim0, wall1 - wall0)
 
 
-def recorder_loss(outcome) -> Dict[str, object]:
-    """published - recorded for every topic the recorder subscribes to, and the sum."""
-    per_topic = {topic: outcome.published.get(topic, 0) - recorded
-                 for topic, recorded in sorted(outcome.recorded.items())}
-    return {"total": sum(per_topic.values()), "per_topic": per_topic,
-            "published": sum(outcome.published.get(topic, 0) for topic in outcome.recorded),
-            "recorded": sum(outcome.recorded.values())}
-
-
 def failsafe_reports(log_dir: str) -> int:
     """How often the realtime simulator fell back to the failsafe (its log line per engagement)."""
     try:
@@ -374,7 +365,7 @@ def run_bench(out_dir: str, settings: BenchSettings = BenchSettings(),
                 peak_rss[exe] = max(kb, peak_rss.get(exe) or 0)
             else:
                 peak_rss.setdefault(exe, None)
-    loss = recorder_loss(realtime.outcome)
+    loss = recording_loss(realtime.outcome.published, realtime.outcome.recorded)
     # Sim time from the states the simulator published (state 0 at t = 0): the launcher's /clock is best effort
     # and, on a saturated machine, may see none of it.
     states = realtime.outcome.published.get("/state", 0)

@@ -1,8 +1,9 @@
 """``scripts/quadmanip``: the command line. It parses arguments and calls the run API.
 
   quadmanip run --scenario NAME|PATH --controller fbl|dflc|fmrlc [--mode lockstep|realtime]
-                [--out DIR] [--duration S] [--real-time-factor F] [--in-process]
-                [--drop-commands P] [--command-delay S] [--kill NODE@T]   (test-only fault injection)
+                [--out DIR] [--duration S] [--real-time-factor F] [--in-process] [--tolerate-loss]
+                [--drop-commands P] [--command-delay S] [--kill NODE@T] [--recorder-delay S]
+                (the last four: test-only fault injection)
   quadmanip plot BAG [--out DIR] [--scenario NAME|PATH] [--controller NAME]
   quadmanip reproduce [--out DIR] [--in-process]
   quadmanip bench [--json FILE] [--out DIR] [--quick]
@@ -27,7 +28,7 @@ from typing import Tuple
 from quadmanip_control.laws.registry import CONTROLLERS as REGISTERED_CONTROLLERS
 from quadmanip_control.reference.scenario import load_scenario
 
-from quadmanip_bringup.bag_reader import read_bag
+from quadmanip_bringup.bag_reader import describe_missing, read_bag
 from quadmanip_bringup.bench import QUICK, BenchSettings, format_report, run_bench, write_report
 from quadmanip_bringup.graph import GraphRunError
 from quadmanip_bringup.metrics import run_metrics
@@ -68,25 +69,46 @@ def _non_negative(text: str) -> float:
     return value
 
 
+def _recorder_delay(text: str) -> float:
+    value = float(text)
+    if not 0.0 <= value < 10.0:
+        raise argparse.ArgumentTypeError(f"--recorder-delay: must be in [0, 10) s, got {text}")
+    return value
+
+
 def command_run(args) -> int:
     out_dir = args.out or _default_out(os.path.splitext(os.path.basename(args.scenario))[0], args.controller)
     faults = FaultInjection(drop_commands=args.drop_commands, command_delay_s=args.command_delay,
-                            kill_at=dict(args.kill or []))
+                            kill_at=dict(args.kill or []), recorder_delay_s=args.recorder_delay)
     if args.in_process and faults.any:
-        raise ValueError("--drop-commands/--command-delay/--kill: fault injection needs the graph, not --in-process")
+        raise ValueError("--drop-commands/--command-delay/--kill/--recorder-delay: fault injection needs the graph, "
+                         "not --in-process")
     try:
         metrics = run_scenario(args.scenario, args.controller, out_dir, args.mode, args.in_process, args.duration,
-                               real_time_factor=args.real_time_factor, faults=faults).metrics
+                               real_time_factor=args.real_time_factor, faults=faults,
+                               tolerate_loss=args.tolerate_loss).metrics
     except RunFailed as failed:
         failure = failed.failure
+        if failed.metrics and "recording_loss" in failed.metrics:
+            _print_loss(failed.metrics["recording_loss"], sys.stderr)
         print(f"quadmanip run: FAILED ({failure['kind']}, node {failure['node']}, sim time "
               f"{failure['sim_time_s']} s): {failure['message']}", file=sys.stderr)
         print(f"outputs in {out_dir} (metrics.json has the failure entry)", file=sys.stderr)
         return 1
     print(json.dumps({k: metrics[k] for k in ("scenario", "controller", "mode", "sim_time_s", "wall_time_s",
                                               "real_time_factor", "stable", "diverged_at_s")}, indent=1))
+    if "recording_loss" in metrics:
+        _print_loss(metrics["recording_loss"], sys.stdout)
     print(f"outputs in {out_dir}")
     return 0
+
+
+def _print_loss(loss: dict, stream) -> None:
+    """The recording's account: messages the nodes published that the bag lacks, per topic."""
+    lost = {topic: n for topic, n in loss["per_topic"].items() if n > 0}
+    detail = ", ".join(f"{topic} {n}" for topic, n in lost.items()) if lost else "none lost"
+    print(f"recording: {loss['recorded']} of {loss['published']} published messages in the bag ({detail})",
+          file=stream)
 
 
 def command_plot(args) -> int:
@@ -99,7 +121,11 @@ def command_plot(args) -> int:
     write_metrics(metrics, out_dir)
     files = write_run_plots(series, out_dir, args.controller.upper(), f"{scenario.name} — {args.controller.upper()}",
                             event_times(scenario))
-    print(f"{len(series)} states read from {args.bag}; wrote {', '.join(files)} and metrics.json")
+    print(f"{len(series)} steps read from {args.bag}; wrote {', '.join(files)} and metrics.json")
+    if not series.complete:
+        print(f"quadmanip plot: {describe_missing(series)}: tracking metrics not computed "
+              "(metrics.json 'recording'); the plots show the gaps", file=sys.stderr)
+        return 1
     return 0
 
 
@@ -136,12 +162,17 @@ def main(argv=None) -> int:
     run.add_argument("--real-time-factor", type=float, default=1.0,
                      help="realtime mode: sim seconds per wall second (default 1.0)")
     run.add_argument("--in-process", action="store_true", help="run the cores in this process, without DDS")
+    run.add_argument("--tolerate-loss", action="store_true",
+                     help="accept a bag that lacks published messages (a realtime run on a busy machine); the loss "
+                          "is still counted, printed and written to metrics.json")
     run.add_argument("--drop-commands", type=_fraction, default=0.0, metavar="P",
                      help="TEST-ONLY fault injection: the controller drops a fraction P of its commands (fixed seed)")
     run.add_argument("--command-delay", type=_non_negative, default=0.0, metavar="S",
                      help="TEST-ONLY fault injection: the controller delays each command by S wall seconds")
     run.add_argument("--kill", type=parse_kill, action="append", metavar="NODE@T",
                      help="TEST-ONLY fault injection: SIGKILL executable NODE (e.g. dflc_controller) at sim time T")
+    run.add_argument("--recorder-delay", type=_recorder_delay, default=0.0, metavar="S",
+                     help="TEST-ONLY fault injection: the recorder sleeps S wall seconds after storing each message")
     run.set_defaults(handler=command_run)
     plot = sub.add_parser("plot", help="recreate plots and metrics from a recorded bag")
     plot.add_argument("bag", help="bag directory (the one holding metadata.yaml)")

@@ -5,7 +5,14 @@ The launcher watches ``scenario_status`` for the end and ``/clock`` for
 progress; it fails, naming the node, when a process dies or the run stalls.
 In lockstep the simulator runs with ``on_lockstep_timeout=stop``: when the
 command for a step never comes, its watchdog stops the run and the verdict
-names the controller, the executable that publishes ``command``.
+names the controller, the executable that publishes ``command``. The
+recorder is part of the lockstep's flow control (the simulator stays within
+``RECORD_WINDOW_STEPS`` of what the recorder has stored), so a lockstep bag
+holds every message however busy the machine; a recorder that stalls stops
+the run the same way, and the verdict names it. The simulator starts only
+once the recorder, the trajectory node, the controller and this launcher
+all subscribe to what they need, so the launcher sees sim time from the
+first step.
 Processes are stopped in data-flow order (simulator first, recorder last,
 so the recorder drains everything that was published).
 """
@@ -24,7 +31,8 @@ from rclpy.executors import SingleThreadedExecutor
 from rclpy.signals import SignalHandlerOptions
 from rosgraph_msgs.msg import Clock
 
-from quadmanip_common.protocol import DEFAULT_PUBLISH_RATE_HZ, EXIT_LOCKSTEP_TIMEOUT, EXIT_VEHICLE_LOST
+from quadmanip_common.protocol import (DEFAULT_PUBLISH_RATE_HZ, EXIT_LOCKSTEP_TIMEOUT, EXIT_RECORDER_STALLED,
+                                       EXIT_VEHICLE_LOST, RECORD_WINDOW_STEPS)
 from quadmanip_common.qos import LATCHED_STATUS_QOS, MONITOR_CLOCK_QOS
 from quadmanip_control.reference.scenario import load_scenario
 
@@ -40,7 +48,7 @@ POLL_PERIOD_S = 0.05  # wall s between the launcher's looks at sim time, node he
 class GraphRunError(RuntimeError):
     """The graph run failed; ``node`` names the culprit when one is known.
 
-    ``kind`` is one of node_died, lockstep_timeout, stalled, startup; ``sim_time_s``
+    ``kind`` is one of node_died, lockstep_timeout, recorder_stalled, stalled, startup; ``sim_time_s``
     is the sim time the launcher had seen when it gave up.
     """
 
@@ -166,6 +174,12 @@ def _run_graph_in_domain(config: GraphRunConfig, domain_id: int,
                                     f"at sim time {latest['t']:.3f} s; the simulator's watchdog stopped the run; "
                                     f"simulator log {process.log_path}:\n{process.log_text(10)}",
                                     node=silent, kind="lockstep_timeout", sim_time_s=latest["t"])
+            if process.executable == "simulator" and process.returncode() == EXIT_RECORDER_STALLED:
+                recorder = next((p.name for p in processes if p.executable == "recorder"), "recorder")
+                raise GraphRunError(f"lockstep: the recorder {recorder} stopped storing at sim time "
+                                    f"{latest['t']:.3f} s (the simulator waited for it past its watchdog); "
+                                    f"simulator log {process.log_path}:\n{process.log_text(10)}",
+                                    node=recorder, kind="recorder_stalled", sim_time_s=latest["t"])
             if not process.alive():
                 raise GraphRunError(f"node {process.name} died (exit code {process.returncode()}) at sim time "
                                     f"{latest['t']:.3f} s; log {process.log_path}:\n{process.log_text(30)}",
@@ -176,7 +190,8 @@ def _run_graph_in_domain(config: GraphRunConfig, domain_id: int,
         # No use_sim_time: every node takes its times from the stamps of the messages it handles (the
         # recorder too), and with it each would also deserialize every /clock message.
         period_s = 1.0 / config.publish_rate_hz
-        start("quadmanip_bringup", "recorder", {"output": bag_dir, "stats_file": stats("recorder")})
+        start("quadmanip_bringup", "recorder", {"output": bag_dir, "stats_file": stats("recorder"),
+                                                "period_s": period_s})
         start("quadmanip_control", executable, {"period_s": period_s, "stats_file": stats(executable)})
         start("quadmanip_control", "trajectory", {"scenario": config.scenario, "period_s": period_s,
                                                   "stats_file": stats("trajectory")})
@@ -189,6 +204,8 @@ def _run_graph_in_domain(config: GraphRunConfig, domain_id: int,
         start("quadmanip_sim", "simulator", {"mode": config.mode, "publish_rate_hz": config.publish_rate_hz,
                                              "real_time_factor": config.real_time_factor,
                                              "stats_file": stats("simulator"), "wait_for_subscribers": 3,  # recorder, trajectory, controller
+                                             "wait_for_clock_subscribers": 2,  # the recorder and this launcher
+                                             "record_window_steps": RECORD_WINDOW_STEPS if config.mode == "lockstep" else 0,
                                              # the watchdog stops a stalled lockstep run well before stall_timeout_s
                                              "on_lockstep_timeout": "stop",
                                              "lockstep_timeout_s": min(5.0, config.stall_timeout_s / 2),

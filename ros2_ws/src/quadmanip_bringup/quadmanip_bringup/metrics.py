@@ -1,7 +1,10 @@
 """Tracking metrics of a run, the content of ``metrics.json``.
 
 Computed from a :class:`TimeSeries` only, so the in-process runner and a
-recorded bag give the same numbers for the same states.
+recorded bag give the same numbers for the same states. A series with gaps
+(a bag that misses states, setpoints or commands) gets no tracking metrics:
+``recording`` says what is missing and every channel's figures are null,
+rather than figures computed over the gaps.
 """
 
 from __future__ import annotations
@@ -31,6 +34,7 @@ def first_divergence(series: TimeSeries) -> Optional[float]:
     bad = ~np.all(np.isfinite(values), axis=1)
     with np.errstate(invalid="ignore"):
         bad |= np.any(np.abs(series.euler[:, :2]) >= TILT_LIMIT_RAD, axis=1)
+    bad &= series.recorded_rows()  # a row standing in for a state the bag lacks is a gap, not a lost vehicle
     index = np.flatnonzero(bad)
     return float(series.t[index[0]]) if index.size else None
 
@@ -46,6 +50,9 @@ def hold_window(scenario: Scenario):
 
 
 def channel_metrics(series: TimeSeries, scenario: Scenario, duration_s: Optional[float] = None) -> Dict[str, dict]:
+    """rms, max_abs, final_abs and hold_mean of each channel's tracking error; all None for a series with gaps."""
+    if not series.complete:
+        return {channel: dict.fromkeys(("rms", "max_abs", "final_abs", "hold_mean")) for channel in SETPOINT_CHANNELS}
     duration_s = scenario.duration_s if duration_s is None else duration_s
     within = series.t <= duration_s + 1e-9
     t = series.t[within]
@@ -85,10 +92,21 @@ def run_metrics(series: TimeSeries, scenario: Scenario, controller: str, mode: s
         "diverged_at_s": diverged_at,
         "channels": channel_metrics(series, scenario, duration_s),
         "messages": messages or {},
+        "recording": recording_entry(series),
     }
 
 
-FAILURE_KINDS = ("node_died", "lockstep_timeout", "stalled", "startup", "failsafe")
+def recording_entry(series: TimeSeries) -> dict:
+    """Whether the series is whole; otherwise how many states, setpoints, commands it misses, and where first."""
+    entry = {"complete": series.complete}
+    for kind, steps in series.missing.items():
+        entry[f"missing_{kind}"] = len(steps)
+        entry[f"first_missing_{kind[:-1]}_step"] = steps[0] if steps else None
+    return entry
+
+
+FAILURE_KINDS = ("node_died", "lockstep_timeout", "recorder_stalled", "stalled", "startup", "failsafe",
+                 "recording_loss")
 
 
 def failure_entry(kind: str, node: Optional[str], sim_time_s: Optional[float], message: str) -> dict:

@@ -7,7 +7,14 @@ recorded type begins with a ``builtin_interfaces/Time`` (``std_msgs/Header``,
 or ``rosgraph_msgs/Clock``), read straight from the CDR bytes
 (``stamp_from_cdr``), so the bag's times are exact and need no ``/clock``
 subscription (nor ``use_sim_time``); a message too short to hold one gets the
-node's clock. The bag is finalised on
+node's clock.
+
+Lockstep flow control: the recorder reports on ``recorded_until``
+(rosgraph_msgs/Clock) the sim time up to which it has stored every message
+of the per-step topics (``flow_topics``: the latest stamp stored, the least
+over those topics), every ``report_every_steps`` steps of progress; the
+simulator, with ``record_window_steps`` > 0, runs at most that many steps
+ahead of it. The bag is finalised on
 SIGINT and SIGTERM after draining what is still queued (until nothing has
 arrived for ``DRAIN_QUIET_S``), and per-topic counts are logged (and written
 to ``stats_file`` when given).
@@ -24,14 +31,16 @@ from typing import Optional
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.node import Node
 from rosbags.rosbag2 import StoragePlugin, Writer
+from rosgraph_msgs.msg import Clock
 
 from quadmanip_common.node_runtime import run_node
-from quadmanip_common.protocol import time_ns_from_stamp
-from quadmanip_common.qos import LATCHED_EVENTS_QOS, RECORDER_QOS
+from quadmanip_common.protocol import DEFAULT_PERIOD_S, RECORD_REPORT_EVERY_STEPS, stamp_parts, time_ns_from_stamp
+from quadmanip_common.qos import LATCHED_EVENTS_QOS, RECORDED_UNTIL_QOS, RECORDER_QOS
 
 from quadmanip_bringup.bag_types import GRAPH_TOPICS, quadmanip_typestore
 
 LATCHED_TOPICS = ("payload_event", "scenario_status")  # published transient-local by the trajectory node
+FLOW_TOPICS = ("/clock", "state", "setpoint", "command", "controller_status")  # one message per step each
 DRAIN_QUIET_S = 0.5  # s without a message that ends the drain after a stop signal
 
 
@@ -61,8 +70,26 @@ class RecorderNode(Node):
             description=f"topics to record; known types: {sorted(GRAPH_TOPICS)}")).value
         self.stats_file = self.declare_parameter("stats_file", "", ParameterDescriptor(
             description="optional JSON file for the per-topic counts written at the end")).value
+        flow_topics = self.declare_parameter("flow_topics", list(FLOW_TOPICS), ParameterDescriptor(
+            description="per-step topics whose stored stamps 'recorded_until' reports (their least latest stamp)"
+        )).value
+        period_s = self.declare_parameter("period_s", DEFAULT_PERIOD_S, ParameterDescriptor(
+            description="simulator period, s (sets how often recorded_until is published)")).value
+        report_every = self.declare_parameter("report_every_steps", RECORD_REPORT_EVERY_STEPS, ParameterDescriptor(
+            description="publish recorded_until each time it has advanced this many periods")).value
+        # Test-only fault injection (`quadmanip run --recorder-delay`): a recorder slower than the graph.
+        self.fault_write_delay_s = self.declare_parameter("fault_write_delay_s", 0.0, ParameterDescriptor(
+            description="TEST-ONLY fault injection: wall s the recorder sleeps after storing each message")).value
         if not output:
             raise ValueError("parameter output: the bag directory must be given")
+        if not [t for t in flow_topics if t in topics] and flow_topics:
+            raise ValueError(f"parameter flow_topics: none of {flow_topics} is recorded (topics {topics})")
+        if not (isinstance(period_s, float) and period_s > 0.0):
+            raise ValueError(f"parameter period_s: must be > 0 s, got {period_s!r}")
+        if not (isinstance(self.fault_write_delay_s, float) and 0.0 <= self.fault_write_delay_s < 10.0):
+            raise ValueError(f"parameter fault_write_delay_s: must be in [0, 10) s, got {self.fault_write_delay_s!r}")
+        if not (isinstance(report_every, int) and report_every >= 1):
+            raise ValueError(f"parameter report_every_steps: must be an integer >= 1, got {report_every!r}")
         unknown = [t for t in topics if t not in GRAPH_TOPICS]
         if unknown:
             raise ValueError(f"parameter topics: no known type for {unknown}; known: {sorted(GRAPH_TOPICS)}")
@@ -71,24 +98,52 @@ class RecorderNode(Node):
         self.writer.open()
         self.counts = {}
         self.last_write = time.monotonic()
+        # Flow control: the latest stamp stored per flow topic (-1: none yet), and the last report sent.
+        self.stored_until = {}
+        self.reported_ns = -1
+        self.report_every_ns = round(report_every * period_s * 1e9)
+        self.report_pub = self.create_publisher(Clock, "recorded_until", RECORDED_UNTIL_QOS)
         for topic in topics:
             ros_type = GRAPH_TOPICS[topic]
             resolved = self.resolve_topic_name(topic)
             connection = self.writer.add_connection(resolved, ros_type, typestore=typestore)
             self.counts[resolved] = 0
             qos = LATCHED_EVENTS_QOS if topic in LATCHED_TOPICS else RECORDER_QOS
-            self.create_subscription(python_type(ros_type), topic,
-                                     lambda data, c=connection, t=resolved: self.write(c, t, data), qos, raw=True)
-        self.get_logger().info(f"recording {sorted(self.counts)} to {output}")
+            if topic in flow_topics:
+                self.stored_until[resolved] = -1
+                callback = (lambda data, c=connection, t=resolved: self.write_and_report(c, t, data))
+            else:
+                callback = (lambda data, c=connection, t=resolved: self.write(c, t, data))
+            self.create_subscription(python_type(ros_type), topic, callback, qos, raw=True)
+        self.get_logger().info(f"recording {sorted(self.counts)} to {output}; reporting on "
+                               f"{self.resolve_topic_name('recorded_until')} for {sorted(self.stored_until)}")
 
-    def write(self, connection, topic: str, data: bytes) -> None:
+    def write(self, connection, topic: str, data: bytes) -> Optional[int]:
+        """Store one message; returns its stamp (ns), None if it carries none."""
         stamp = stamp_from_cdr(data)
         self.writer.write(connection, self.get_clock().now().nanoseconds if stamp is None else stamp, data)
         self.counts[topic] += 1
+        if self.fault_write_delay_s:
+            time.sleep(self.fault_write_delay_s)
         self.last_write = time.monotonic()
+        return stamp
+
+    def write_and_report(self, connection, topic: str, data: bytes) -> None:
+        """Store a message of a flow topic; publish recorded_until when it has advanced enough."""
+        stamp = self.write(connection, topic, data)
+        if stamp is None or stamp <= self.stored_until[topic]:
+            return
+        self.stored_until[topic] = stamp
+        stored = min(self.stored_until.values())  # every flow topic stored up to here
+        if stored >= self.reported_ns + self.report_every_ns:
+            self.reported_ns = stored
+            report = Clock()
+            report.clock.sec, report.clock.nanosec = stamp_parts(stored)
+            self.report_pub.publish(report)
 
     def drain(self, executor) -> None:
         """After a stop signal: keep writing until nothing has arrived for DRAIN_QUIET_S."""
+        self.fault_write_delay_s = 0.0  # the injected slowness is a fault of the run, not of the stop
         self.last_write = time.monotonic()
         while time.monotonic() - self.last_write < DRAIN_QUIET_S:
             executor.spin_once(timeout_sec=0.05)

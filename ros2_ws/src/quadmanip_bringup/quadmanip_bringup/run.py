@@ -3,9 +3,12 @@
 The one entry point the command line, the reproduction, sweeps and the bench
 use: :func:`run_scenario` flies the scenario, writes ``metrics.json`` and the
 plots into ``out_dir`` (and, through the graph, the bag and the nodes' logs),
-and returns a :class:`RunOutcome`. A failed graph run, or one whose
-simulator engaged the realtime failsafe, still writes ``metrics.json``, with a
-``failure`` entry, from whatever the bag holds, then raises :class:`RunFailed`.
+and returns a :class:`RunOutcome`. A failed graph run, one whose simulator
+engaged the realtime failsafe, or one whose bag lacks messages the nodes
+published (``recording_loss``, per topic; a lockstep run cannot lose any, a
+realtime run on a busy machine can) still writes ``metrics.json``, with a
+``failure`` entry, from whatever the bag holds, then raises :class:`RunFailed`;
+``tolerate_loss`` accepts a recording loss (it is still counted and reported).
 Test-only faults are passed as a :class:`FaultInjection`.
 """
 
@@ -52,6 +55,7 @@ class FaultInjection:
     drop_commands: float = 0.0  # fraction of the controller's commands not published (fixed seed)
     command_delay_s: float = 0.0  # wall s each command is held back by the controller
     kill_at: Dict[str, float] = dataclasses.field(default_factory=dict)  # executable -> sim s (SIGKILL)
+    recorder_delay_s: float = 0.0  # wall s the recorder sleeps after storing each message (a slow recorder)
     seed: int = 0
 
     def controller_parameters(self) -> Dict[str, object]:
@@ -60,9 +64,18 @@ class FaultInjection:
         return {"fault_drop_probability": float(self.drop_commands), "fault_seed": int(self.seed),
                 "fault_command_delay_s": float(self.command_delay_s)}
 
+    def parameters(self, controller_executable: str) -> Dict[str, Dict[str, object]]:
+        """The fault parameters per executable, for the launcher."""
+        extra = {}
+        if self.controller_parameters():
+            extra[controller_executable] = self.controller_parameters()
+        if self.recorder_delay_s:
+            extra["recorder"] = {"fault_write_delay_s": float(self.recorder_delay_s)}
+        return extra
+
     @property
     def any(self) -> bool:
-        return bool(self.controller_parameters() or self.kill_at)
+        return bool(self.parameters("controller") or self.kill_at)
 
 
 @dataclasses.dataclass
@@ -76,7 +89,8 @@ class RunOutcome:
 def run_scenario(scenario_name: str, controller: str, out_dir: str, mode: str = "lockstep",
                  in_process: bool = False, duration_s: Optional[float] = None, quiet: bool = False,
                  real_time_factor: float = 1.0, faults: Optional[FaultInjection] = None,
-                 progress: Optional[Callable[[float, float], None]] = None, plots: bool = True) -> RunOutcome:
+                 progress: Optional[Callable[[float, float], None]] = None, plots: bool = True,
+                 tolerate_loss: bool = False) -> RunOutcome:
     """Fly ``scenario_name`` (a name or a YAML path) with the law ``controller``; outputs go into ``out_dir``.
 
     ``mode`` is lockstep or realtime (graph only); ``duration_s`` stops
@@ -92,7 +106,7 @@ def run_scenario(scenario_name: str, controller: str, out_dir: str, mode: str = 
     bar = None if quiet or progress is not None else ProgressBar(total, f"{scenario.name}/{controller}")
     progress = progress or bar
     os.makedirs(out_dir, exist_ok=True)
-    failsafe, outcome = None, None
+    failsafe, outcome, failure = None, None, None
     if in_process:
         start = time.perf_counter()
         report = None if progress is None else (lambda _step, t: progress(t, time.perf_counter() - start))
@@ -100,12 +114,12 @@ def run_scenario(scenario_name: str, controller: str, out_dir: str, mode: str = 
         series, wall, messages, mode = result.series, result.wall_time_s, {}, "in-process"
     else:
         executable = CONTROLLER_EXECUTABLES.get(controller, controller)
-        extra = {executable: faults.controller_parameters()} if faults.controller_parameters() else {}
         start = time.perf_counter()
         try:
             outcome = run_graph(GraphRunConfig(scenario=scenario_name, controller=controller, out_dir=out_dir,
                                                mode=mode, duration_s=duration_s, real_time_factor=real_time_factor,
-                                               extra_parameters=extra, kill_at=dict(faults.kill_at)),
+                                               extra_parameters=faults.parameters(executable),
+                                               kill_at=dict(faults.kill_at)),
                                 progress=progress)
         except GraphRunError as error:
             if bar is not None:
@@ -121,23 +135,42 @@ def run_scenario(scenario_name: str, controller: str, out_dir: str, mode: str = 
                     for topic in topics}
         if outcome.failsafe and outcome.failsafe.get("engagements"):
             failsafe = outcome.failsafe
+            failure = failure_entry(
+                "failsafe", f"quadmanip_control/{executable}", failsafe.get("first_time_s"),
+                f"realtime failsafe engaged {failsafe['engagements']} time(s): commands older than the simulator's "
+                f"command_timeout_periods (see logs/simulator.log)")
     if bar is not None:
         bar(total, wall)
         bar.done()
     metrics = run_metrics(series, scenario, controller, mode, wall, messages, duration_s=total)
-    if failsafe is not None:
-        metrics["failure"] = failure_entry(
-            "failsafe", f"quadmanip_control/{executable}", failsafe.get("first_time_s"),
-            f"realtime failsafe engaged {failsafe['engagements']} time(s): commands older than the simulator's "
-            f"command_timeout_periods (see logs/simulator.log)")
+    if outcome is not None:
+        metrics["recording_loss"] = recording_loss(outcome.published, outcome.recorded)
+        lost = {topic: n for topic, n in metrics["recording_loss"]["per_topic"].items() if n > 0}
+        if lost and failure is None and not tolerate_loss:
+            failure = failure_entry(
+                "recording_loss", "quadmanip_bringup/recorder", metrics["sim_time_s"],
+                f"the bag lacks {sum(lost.values())} message(s) the nodes published: "
+                + ", ".join(f"{topic} {n}" for topic, n in lost.items())
+                + " (published - recorded); pass tolerate_loss (--tolerate-loss) to accept a lossy realtime run")
+    if failure is not None:
+        metrics["failure"] = failure
     write_metrics(metrics, out_dir)
     if plots:
         write_run_plots(series, out_dir, controller.upper(), f"{scenario.name} — {controller.upper()}",
                         event_times(scenario))
     result = RunOutcome(metrics, series, out_dir, outcome)
-    if failsafe is not None:
-        raise RunFailed(metrics["failure"]["message"], metrics["failure"], metrics, result)
+    if failure is not None:
+        raise RunFailed(failure["message"], failure, metrics, result)
     return result
+
+
+def recording_loss(published: Dict[str, int], recorded: Dict[str, int]) -> dict:
+    """Published - recorded for every recorded topic the nodes counted: ``per_topic``, ``total`` and both sums."""
+    counted = sorted(topic for topic in recorded if topic in published)
+    per_topic = {topic: published[topic] - recorded[topic] for topic in counted}
+    return {"total": sum(per_topic.values()), "per_topic": per_topic,
+            "published": sum(published[topic] for topic in counted),
+            "recorded": sum(recorded[topic] for topic in counted)}
 
 
 def event_times(scenario) -> list:

@@ -2,11 +2,14 @@
 
 Built step by step by the in-process runner, or at once from a recorded bag;
 metrics and plots read only this, so both paths are analysed the same way.
+A series read from a bag says what the bag misses (``missing``): a step
+whose state is missing still has its row (step and time set, the rest NaN),
+so rows never shift, and metrics are not computed over the gap.
 """
 
 from __future__ import annotations
 
-from typing import Dict, Optional
+from typing import Dict, List, Optional
 
 import numpy as np
 
@@ -29,8 +32,14 @@ STATE_FIELDS = ("position", "velocity", "euler", "euler_rates", "body_rates", "j
                 "end_effector_position")
 
 
+MISSING_KINDS = ("states", "setpoints", "commands")
+
+
 class TimeSeries:
-    def __init__(self, capacity: int = 0, columns: Optional[Dict[str, np.ndarray]] = None):
+    def __init__(self, capacity: int = 0, columns: Optional[Dict[str, np.ndarray]] = None,
+                 missing: Optional[Dict[str, List[int]]] = None):
+        # steps whose state / setpoint / command the source lacks (a bag with gaps); empty when complete
+        self.missing = {kind: sorted((missing or {}).get(kind, ())) for kind in MISSING_KINDS}
         if columns is not None:
             self.columns = {name: np.asarray(columns[name], dtype=float).reshape(len(columns["t"]), width)
                             for name, width in COLUMNS.items()}
@@ -43,6 +52,17 @@ class TimeSeries:
 
     def __len__(self) -> int:
         return self._length
+
+    @property
+    def complete(self) -> bool:
+        """True when every step has its state, setpoint and command (always so in-process)."""
+        return not any(self.missing.values())
+
+    def recorded_rows(self) -> np.ndarray:
+        """Boolean mask of the rows that hold a state (False for a row standing in for a missing one)."""
+        if not self.missing["states"]:
+            return np.ones(len(self), dtype=bool)
+        return ~np.isin(self.step.astype(np.int64), self.missing["states"])
 
     def __getattr__(self, name: str) -> np.ndarray:
         columns = self.__dict__.get("columns")
@@ -66,7 +86,8 @@ class TimeSeries:
         self._length += 1
 
     def trimmed(self) -> "TimeSeries":
-        return TimeSeries(columns={name: column[: self._length] for name, column in self.columns.items()})
+        return TimeSeries(columns={name: column[: self._length] for name, column in self.columns.items()},
+                          missing=self.missing)
 
     def tracked(self) -> np.ndarray:
         """Measured X Y Z psi theta1 theta2, in setpoint channel order, shape (N, 6)."""

@@ -21,6 +21,13 @@ EVENT_KINDS = (PICK, PLACE)
 EXIT_CONFIGURATION_ERROR = 2  # a bad parameter, config file or scenario at start-up
 EXIT_LOCKSTEP_TIMEOUT = 3  # the simulator's watchdog stopped a lockstep run: no command came
 EXIT_VEHICLE_LOST = 4  # the simulator ended the run because the vehicle was lost: an end, not a failure
+EXIT_RECORDER_STALLED = 5  # the simulator's watchdog stopped a lockstep run: the recorder stopped reporting
+
+# Lockstep flow control: how far the simulator may run ahead of what the recorder has stored, and how often
+# the recorder reports. Every per-step publisher keeps the last 100 samples (qos.STREAM_QOS); a window well
+# inside that means no sample is ever overwritten before the recorder has taken it.
+RECORD_WINDOW_STEPS = 50
+RECORD_REPORT_EVERY_STEPS = 10  # must not exceed the window, or the simulator could wait for a report never sent
 
 NS_PER_S = 1_000_000_000
 

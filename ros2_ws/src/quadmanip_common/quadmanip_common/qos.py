@@ -9,6 +9,8 @@
 - ``RECORDER_QOS``: what the recorder asks of the streams: reliable with a
   deep queue, so a burst does not overflow it.
 - ``MONITOR_CLOCK_QOS``: the launcher's look at ``/clock``: best effort, the last only.
+- ``RECORDED_UNTIL_QOS``: the recorder's reports to the simulator (lockstep flow
+  control): reliable, the last only (a newer report supersedes the older).
 """
 
 from __future__ import annotations
@@ -25,5 +27,8 @@ LATCHED_STATUS_QOS = QoSProfile(depth=1, history=QoSHistoryPolicy.KEEP_LAST,
                                 durability=QoSDurabilityPolicy.TRANSIENT_LOCAL)
 RECORDER_QOS = QoSProfile(depth=1000, history=QoSHistoryPolicy.KEEP_LAST, reliability=QoSReliabilityPolicy.RELIABLE,
                           durability=QoSDurabilityPolicy.VOLATILE)
+RECORDED_UNTIL_QOS = QoSProfile(depth=1, history=QoSHistoryPolicy.KEEP_LAST,
+                                reliability=QoSReliabilityPolicy.RELIABLE,
+                                durability=QoSDurabilityPolicy.VOLATILE)
 MONITOR_CLOCK_QOS = QoSProfile(depth=1, history=QoSHistoryPolicy.KEEP_LAST,
                                reliability=QoSReliabilityPolicy.BEST_EFFORT)

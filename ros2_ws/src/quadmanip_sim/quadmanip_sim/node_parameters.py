@@ -31,6 +31,8 @@ class SimulatorConfig:
     command_timeout_periods: int
     stats_file: str
     wait_for_subscribers: int
+    wait_for_clock_subscribers: int
+    record_window_steps: int
     odometry_every_steps: int
     initial_state: InitialState
 
@@ -56,6 +58,11 @@ _SCALARS = (
      (1, 1000000)),
     ("wait_for_subscribers", 0, "start (publish state 0) only once 'state' has this many subscribers and "
                                 "/clock, odom, joint_states one each (so a recorder misses nothing)", (0, 1000)),
+    ("wait_for_clock_subscribers", 1, "with wait_for_subscribers > 0: start only once /clock has this many "
+                                      "subscribers (the launcher watches /clock besides the recorder)", (1, 1000)),
+    ("record_window_steps", 0, "lockstep flow control with the recorder: publish state k only once the recorder "
+                               "reports (on 'recorded_until') every per-step message up to step k - N stored; "
+                               "0 = off (no recorder to wait for)", (0, 1000000)),
 )
 _VECTORS = (
     ("initial_position", 3, "m, X Y Z of the body center at step 0, world frame"),
@@ -110,4 +117,6 @@ def declare_simulator_parameters(node: Node) -> SimulatorConfig:
                            command_timeout_periods=values["command_timeout_periods"],
                            stats_file=values["stats_file"],
                            wait_for_subscribers=values["wait_for_subscribers"],
+                           wait_for_clock_subscribers=values["wait_for_clock_subscribers"],
+                           record_window_steps=values["record_window_steps"],
                            odometry_every_steps=values["odometry_every_steps"], initial_state=initial)

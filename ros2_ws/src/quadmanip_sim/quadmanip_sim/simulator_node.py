@@ -5,6 +5,8 @@ Topics (relative, so a graph can live in a namespace):
        odom (nav_msgs/Odometry), joint_states (sensor_msgs/JointState) every
        ``odometry_every_steps`` steps (default 10: 50 Hz at 500 Hz)
   in   command (quadmanip_msgs/ActuatorCommand), payload_event (quadmanip_msgs/PayloadEvent)
+  in   recorded_until (rosgraph_msgs/Clock), with record_window_steps > 0: the sim time up to which the
+       recorder has stored every per-step message
 Service: ~/reset (std_srvs/Trigger) back to the initial_* parameters, step 0.
 
 Modes: ``lockstep`` publishes state k and advances only when the command
@@ -12,6 +14,13 @@ answering step k arrives (deterministic); ``realtime`` advances on a wall
 timer at rate x real_time_factor holding the latest command, and falls back
 to the declared failsafe when the command is older than
 ``command_timeout_periods`` periods.
+
+Lockstep flow control with the recorder (``record_window_steps`` = N > 0):
+state k is published only once the recorder has reported every per-step
+message up to step k - N stored, so no publisher's history (depth 100) ever
+holds a sample the recorder has not taken: nothing is lost however busy the
+machine. A recorder that falls silent stalls the run; the watchdog names it
+and, with ``on_lockstep_timeout=stop``, exits with EXIT_RECORDER_STALLED.
 """
 
 from __future__ import annotations
@@ -28,8 +37,9 @@ from sensor_msgs.msg import JointState
 from std_srvs.srv import Trigger
 
 from quadmanip_common.node_runtime import PublishCounts, run_node
-from quadmanip_common.protocol import EXIT_LOCKSTEP_TIMEOUT, EXIT_VEHICLE_LOST
-from quadmanip_common.qos import LATCHED_EVENTS_QOS, STREAM_QOS
+from quadmanip_common.protocol import EXIT_LOCKSTEP_TIMEOUT, EXIT_RECORDER_STALLED, EXIT_VEHICLE_LOST
+from quadmanip_common.protocol import time_ns_from_stamp
+from quadmanip_common.qos import LATCHED_EVENTS_QOS, RECORDED_UNTIL_QOS, STREAM_QOS
 from quadmanip_common.wire import COMMAND, CdrError
 from quadmanip_sim.command_check import ProblemThrottle, command_problem, payload_event_problem
 from quadmanip_sim.node_parameters import declare_simulator_parameters
@@ -63,6 +73,8 @@ class SimulatorNode(Node):
         self.lockstep_timeout_time_s = None
         self.lost = False
         self.waiting_since = None
+        self.recorded_until_ns = -1  # the recorder's last report (record_window_steps > 0)
+        self.recorder_wait_since = None  # steady ns since state k has waited for the recorder, else None
         self.steady = RosClock(clock_type=ClockType.STEADY_TIME)
         self.throttle = ProblemThrottle(WARN_THROTTLE_S)
         self.published = PublishCounts()
@@ -74,6 +86,8 @@ class SimulatorNode(Node):
         # raw: CDR bytes, decoded with quadmanip_common.wire.COMMAND (no rclpy message object per step)
         self.create_subscription(ActuatorCommand, "command", self.on_command_bytes, STREAM_QOS, raw=True)
         self.create_subscription(PayloadEvent, "payload_event", self.on_payload_event, LATCHED_EVENTS_QOS)
+        if self.config.record_window_steps and self.config.mode == "lockstep":
+            self.create_subscription(Clock, "recorded_until", self.on_recorded_until, RECORDED_UNTIL_QOS)
         self.create_service(Trigger, "~/reset", self.on_reset)
 
         self.started = False
@@ -116,16 +130,55 @@ class SimulatorNode(Node):
 
     def start_when_subscribed(self) -> None:
         needed = self.config.wait_for_subscribers
-        if needed and (self.state_pub.get_subscription_count() < needed or min(
-                p.get_subscription_count() for p in (self.clock_pub, self.odom_pub, self.joint_pub)) < 1):
+        if needed and (self.state_pub.get_subscription_count() < needed
+                       or self.clock_pub.get_subscription_count() < self.config.wait_for_clock_subscribers
+                       or min(p.get_subscription_count() for p in (self.odom_pub, self.joint_pub)) < 1):
             return
         self.start_timer.cancel()
         self.started = True
         if self.config.mode == "lockstep":
             self.publish_state()
 
+    def recorder_allows(self, step: int) -> bool:
+        """Flow control: may state ``step`` go out, given what the recorder has reported stored?"""
+        window = self.config.record_window_steps
+        return not window or step < window or self.recorded_until_ns >= (step - window) * self.config.period_ns
+
+    def publish_state_when_recorded(self) -> None:
+        """Lockstep: publish the current state now, or once the recorder has caught up (``on_recorded_until``)."""
+        if self.recorder_allows(self.simulation.step):
+            self.recorder_wait_since = None
+            self.publish_state()
+        elif self.recorder_wait_since is None:
+            self.recorder_wait_since = time.monotonic_ns()
+
+    def on_recorded_until(self, msg: Clock) -> None:
+        self.recorded_until_ns = max(self.recorded_until_ns, time_ns_from_stamp(msg.clock.sec, msg.clock.nanosec))
+        if self.recorder_wait_since is not None and not self.lost:
+            self.publish_state_when_recorded()
+
+    def check_recorder(self) -> None:
+        """Watchdog of the flow control: a recorder that stopped reporting is named, and stops the run if asked."""
+        waited = (time.monotonic_ns() - self.recorder_wait_since) / 1e9
+        if waited < self.config.lockstep_timeout_s:
+            return
+        step = self.simulation.step
+        self.get_logger().error(
+            f"lockstep: state {step} waits for the recorder, which reported every message stored only up to "
+            f"t = {max(self.recorded_until_ns, 0) / 1e9:.3f} s on '{self.resolve_topic_name('recorded_until')}' "
+            f"{waited:.1f} s ago (record_window_steps={self.config.record_window_steps})",
+            throttle_duration_sec=5.0)
+        if self.config.on_lockstep_timeout == "stop":
+            self.lockstep_timeout_time_s = self.simulation.observe()[1] / 1e9
+            self.get_logger().error(f"lockstep watchdog: stopping the run at step {step}: the recorder is stalled "
+                                    f"(exit code {EXIT_RECORDER_STALLED})")
+            raise SystemExit(EXIT_RECORDER_STALLED)
+
     def resend_awaited_state(self) -> None:
         if not self.started:
+            return
+        if self.recorder_wait_since is not None:
+            self.check_recorder()  # the state is held back, not awaited: nothing to re-send
             return
         waited = (time.monotonic_ns() - self.waiting_since) / 1e9
         if waited < self.config.lockstep_resend_s:
@@ -166,7 +219,7 @@ class SimulatorNode(Node):
         if self.config.mode == "lockstep":
             self.advance(msg.rotor_speeds, msg.joint_torques)
             if not self.lost:
-                self.publish_state()
+                self.publish_state_when_recorded()
         else:
             self.held_command = (msg.rotor_speeds, msg.joint_torques)
             self.held_since_step = self.simulation.step
