@@ -89,4 +89,4 @@ def test_a_stalled_recorder_stops_a_lockstep_run_and_is_named(tmp_path):
     assert failed.value.kind == "recorder_stalled" and failed.value.node == "quadmanip_bringup/recorder"
     assert "stopped storing" in str(failed.value)
     simulator_log = (tmp_path / "logs" / "simulator.log").read_text()
-    assert "waits for the recorder" in simulator_log and "exit code 5" in simulator_log
+    assert "waited" in simulator_log and "for the recorder" in simulator_log and "exit code 5" in simulator_log

@@ -8,7 +8,8 @@ import pytest
 from quadmanip_bringup.bench import QUICK, REPORT_KEYS, BenchSettings, format_report, run_bench, write_report
 
 CONTRACT_KEYS = {"dds_round_trip_us", "lockstep_rtf", "lockstep_ratio_to_bound", "in_process_rtf",
-                 "in_process_us_per_step", "step_cost_us", "recorder_loss", "peak_rss_kb", "machine", "software"}
+                 "in_process_us_per_step", "step_cost_us", "flow_control_cost", "recorder_loss", "peak_rss_kb",
+                 "machine", "software"}
 
 
 def test_bad_settings_name_the_field():
@@ -43,6 +44,10 @@ def test_quick_bench_report_has_the_contract_keys(tmp_path):
     for part in ("physics_step", "observation", "setpoint", "mixer"):
         assert 0 < cost[part] < 1e5, part
     assert set(cost["controller"]) == set(QUICK.controllers)
+
+    flow = report["flow_control_cost"]
+    assert len(flow["rtf_without"]) == len(flow["rtf_with"]) == QUICK.flow_control_pairs
+    assert flow["lost_with"] == 0 and flow["ratio_of_medians"] > 0
 
     loss = report["recorder_loss"]
     assert loss["total"] == sum(loss["per_topic"].values()) == loss["published"] - loss["recorded"]

@@ -22,6 +22,10 @@ The report (printed, and as JSON) has exactly these top-level keys:
   observation (State k), each controller's ``update``, the setpoint
   evaluation (``Scenario.reference``) and the mixer (``speeds_from_wrench``
   on the wrenches the controller requested).
+- ``flow_control_cost``: lockstep RTF of ``flow_control_controller`` with the
+  recorder's flow control and without it (``record_window_steps`` 0), in
+  interleaved pairs of graph runs, and the ratio of their medians (target:
+  the flow control at most 10 % slower).
 - ``recorder_loss``: published - recorded, per topic and summed, for a
   realtime graph run at real_time_factor 1.0, with the sim rate achieved.
 - ``peak_rss_kb``: per executable, the largest over the bench's graph runs.
@@ -69,7 +73,8 @@ from quadmanip_bringup.run import RunFailed, recording_loss, run_scenario
 from quadmanip_bringup.runner import initial_state_from_scenario, measurement_from_observation, run_in_process
 
 REPORT_KEYS = ("dds_round_trip_us", "lockstep_rtf", "lockstep_ratio_to_bound", "in_process_rtf",
-               "in_process_us_per_step", "step_cost_us", "recorder_loss", "peak_rss_kb", "machine", "software")
+               "in_process_us_per_step", "step_cost_us", "flow_control_cost", "recorder_loss", "peak_rss_kb",
+               "machine", "software")
 CONTROLLERS = tuple(REGISTERED_CONTROLLERS)  # fbl, dflc, fmrlc
 PERIOD_NS = DEFAULT_PERIOD_NS  # the default publish period (500 Hz), which the targets are stated for
 
@@ -77,6 +82,7 @@ PERIOD_NS = DEFAULT_PERIOD_NS  # the default publish period (500 Hz), which the 
 TARGET_RATIO_TO_BOUND = 0.7
 TARGET_IN_PROCESS_RTF = 20.0
 TARGET_FMRLC_STEP_US = 100.0
+TARGET_FLOW_CONTROL_RATIO = 0.9  # lockstep RTF with the recorder's flow control / without it
 
 
 @dataclasses.dataclass(frozen=True)
@@ -91,12 +97,15 @@ class BenchSettings:
     cost_duration_s: float = 4.0  # sim s of the instrumented closed loop per controller
     realtime_duration_s: float = 10.0
     realtime_controller: str = "dflc"
+    flow_control_pairs: int = 3  # interleaved pairs of lockstep runs, flow control off / on
+    flow_control_controller: str = "fmrlc"
 
     def __post_init__(self):
-        unknown = [c for c in (*self.controllers, self.realtime_controller) if c not in CONTROLLERS]
+        unknown = [c for c in (*self.controllers, self.realtime_controller, self.flow_control_controller)
+                   if c not in CONTROLLERS]
         if unknown or not self.controllers:
             raise ValueError(f"controllers: must be a non-empty subset of {list(CONTROLLERS)}, got {unknown or '()'}")
-        for name in ("warmup_round_trips", "round_trips", "in_process_repeats"):
+        for name in ("warmup_round_trips", "round_trips", "in_process_repeats", "flow_control_pairs"):
             if getattr(self, name) < 1:
                 raise ValueError(f"{name}: must be >= 1, got {getattr(self, name)}")
         for name in ("lockstep_duration_s", "in_process_duration_s", "cost_duration_s", "realtime_duration_s"):
@@ -107,7 +116,8 @@ class BenchSettings:
 # A few seconds in all, for the test of the report's shape; its numbers mean little.
 QUICK = BenchSettings(controllers=("fbl",), warmup_round_trips=20, round_trips=200, lockstep_duration_s=1.0,
                       in_process_duration_s=0.5, in_process_repeats=1, cost_duration_s=0.2,
-                      realtime_duration_s=1.0, realtime_controller="fbl")
+                      realtime_duration_s=1.0, realtime_controller="fbl", flow_control_pairs=1,
+                      flow_control_controller="fbl")
 
 
 # --- machine and software ------------------------------------------------------------------
@@ -236,7 +246,8 @@ class GraphSample:
         return None if self.rtf is None else self.rtf / (PERIOD_NS / 1e9)
 
 
-def timed_graph_run(scenario: str, controller: str, out_dir: str, mode: str, duration_s: float) -> GraphSample:
+def timed_graph_run(scenario: str, controller: str, out_dir: str, mode: str, duration_s: float,
+                    parameters: Optional[Dict[str, Dict[str, object]]] = None) -> GraphSample:
     """One graph run, timed from the first ``/clock`` after t = 0 to the first one at the final sim time.
 
     Before t > 0 the processes start, discover each other and the simulator
@@ -251,7 +262,7 @@ def timed_graph_run(scenario: str, controller: str, out_dir: str, mode: str, dur
 
     try:
         outcome = run_scenario(scenario, controller, out_dir, mode=mode, duration_s=duration_s,
-                               progress=progress, plots=False).graph
+                               progress=progress, plots=False, parameters=parameters).graph
     except RunFailed as failed:  # a realtime failsafe: the run went to its end, and the bench reports it
         if failed.outcome is None:
             raise
@@ -354,12 +365,23 @@ def run_bench(out_dir: str, settings: BenchSettings = BenchSettings(),
         say(f"bench: lockstep graph, {name}, {settings.lockstep_duration_s} s of {settings.scenario}")
         lockstep[name] = timed_graph_run(settings.scenario, name, os.path.join(out_dir, f"lockstep-{name}"),
                                          "lockstep", settings.lockstep_duration_s)
+    name = settings.flow_control_controller
+    say(f"bench: lockstep {name} with and without the recorder's flow control, {settings.flow_control_pairs} "
+        f"interleaved pair(s)")
+    flow = {"off": [], "on": []}
+    for pair in range(settings.flow_control_pairs):
+        for state, window in (("off", {"simulator": {"record_window_steps": 0}}), ("on", None)):
+            flow[state].append(timed_graph_run(settings.scenario, name,
+                                               os.path.join(out_dir, f"flow-{state}-{pair}"), "lockstep",
+                                               settings.lockstep_duration_s, window))
+    flow_rtf = {state: [s.rtf for s in samples] for state, samples in flow.items()}
+    medians = {state: statistics.median(v) if None not in v else None for state, v in flow_rtf.items()}
     say(f"bench: realtime graph, {settings.realtime_controller}, {settings.realtime_duration_s} s at RTF 1.0")
     realtime = timed_graph_run(settings.scenario, settings.realtime_controller, os.path.join(out_dir, "realtime"),
                                "realtime", settings.realtime_duration_s)
 
     peak_rss: Dict[str, Optional[int]] = {}
-    for sample in (*lockstep.values(), realtime):
+    for sample in (*lockstep.values(), *flow["off"], *flow["on"], realtime):
         for exe, kb in sample.outcome.peak_rss_kb.items():
             if kb is not None:
                 peak_rss[exe] = max(kb, peak_rss.get(exe) or 0)
@@ -387,6 +409,13 @@ def run_bench(out_dir: str, settings: BenchSettings = BenchSettings(),
         "in_process_rtf": {name: rtf for name, (rtf, _us) in in_process.items()},
         "in_process_us_per_step": {name: us for name, (_rtf, us) in in_process.items()},
         "step_cost_us": step_cost,
+        "flow_control_cost": {"controller": name, "rtf_without": flow_rtf["off"], "rtf_with": flow_rtf["on"],
+                              "ratio_of_medians": (medians["on"] / medians["off"]
+                                                   if medians["on"] and medians["off"] else None),
+                              "lost_without": sum(recording_loss(s.outcome.published, s.outcome.recorded)["total"]
+                                                  for s in flow["off"]),
+                              "lost_with": sum(recording_loss(s.outcome.published, s.outcome.recorded)["total"]
+                                               for s in flow["on"])},
         "recorder_loss": loss,
         "peak_rss_kb": peak_rss,
         "machine": machine,
@@ -395,7 +424,7 @@ def run_bench(out_dir: str, settings: BenchSettings = BenchSettings(),
 
 
 def format_report(report: Dict[str, object]) -> str:
-    """The report as text, with each issue-9 target marked met or missed."""
+    """The report as text, with each of the bench's targets marked met or missed."""
 
     def mark(ok: bool) -> str:
         return "met" if ok else "MISSED"
@@ -434,6 +463,14 @@ def format_report(report: Dict[str, object]) -> str:
     for name, us in cost["controller"].items():
         target = f" (target <= {TARGET_FMRLC_STEP_US:g}: {mark(us <= TARGET_FMRLC_STEP_US)})" if name == "fmrlc" else ""
         lines.append(f"  controller {name}: {us:.0f} us{target}")
+    flow = report["flow_control_cost"]
+    ratio = flow["ratio_of_medians"]
+    lines.append(f"flow control, lockstep {flow['controller']}: RTF without "
+                 + " / ".join(number(v, 2) for v in flow["rtf_without"]) + ", with "
+                 + " / ".join(number(v, 2) for v in flow["rtf_with"])
+                 + f" (interleaved); ratio of medians {number(ratio, 3)} (target >= {TARGET_FLOW_CONTROL_RATIO}: "
+                 f"{mark(ratio is not None and ratio >= TARGET_FLOW_CONTROL_RATIO)}); messages lost without "
+                 f"{flow['lost_without']}, with {flow['lost_with']}")
     loss = report["recorder_loss"]
     lines.append(f"recorder loss, realtime {loss['controller']} at RTF 1.0: {loss['total']} of {loss['published']} "
                  f"(target 0: {mark(loss['total'] == 0)}); sim reached {loss['sim_time_s']:.2f} s at RTF "

@@ -90,17 +90,19 @@ def run_scenario(scenario_name: str, controller: str, out_dir: str, mode: str = 
                  in_process: bool = False, duration_s: Optional[float] = None, quiet: bool = False,
                  real_time_factor: float = 1.0, faults: Optional[FaultInjection] = None,
                  progress: Optional[Callable[[float, float], None]] = None, plots: bool = True,
-                 tolerate_loss: bool = False) -> RunOutcome:
+                 tolerate_loss: bool = False,
+                 parameters: Optional[Dict[str, Dict[str, object]]] = None) -> RunOutcome:
     """Fly ``scenario_name`` (a name or a YAML path) with the law ``controller``; outputs go into ``out_dir``.
 
     ``mode`` is lockstep or realtime (graph only); ``duration_s`` stops
     earlier than the scenario's end; ``quiet`` hides the progress line;
     ``progress(sim_s, wall_s)``, if given, is called instead of it while the
-    run goes; ``plots=False`` writes metrics.json only.
+    run goes; ``plots=False`` writes metrics.json only; ``parameters``
+    (executable -> {name: value}) are ROS parameters for the nodes of a graph run.
     """
     faults = faults or FaultInjection()
-    if in_process and faults.any:
-        raise ValueError("fault injection needs the graph, not an in-process run")
+    if in_process and (faults.any or parameters):
+        raise ValueError("fault injection and node parameters need the graph, not an in-process run")
     scenario = load_scenario(scenario_name)
     total = scenario.duration_s if duration_s is None else min(duration_s, scenario.duration_s)
     bar = None if quiet or progress is not None else ProgressBar(total, f"{scenario.name}/{controller}")
@@ -118,7 +120,7 @@ def run_scenario(scenario_name: str, controller: str, out_dir: str, mode: str = 
         try:
             outcome = run_graph(GraphRunConfig(scenario=scenario_name, controller=controller, out_dir=out_dir,
                                                mode=mode, duration_s=duration_s, real_time_factor=real_time_factor,
-                                               extra_parameters=faults.parameters(executable),
+                                               extra_parameters=_merged(parameters or {}, faults.parameters(executable)),
                                                kill_at=dict(faults.kill_at)),
                                 progress=progress)
         except GraphRunError as error:
@@ -171,6 +173,14 @@ def recording_loss(published: Dict[str, int], recorded: Dict[str, int]) -> dict:
     return {"total": sum(per_topic.values()), "per_topic": per_topic,
             "published": sum(published[topic] for topic in counted),
             "recorded": sum(recorded[topic] for topic in counted)}
+
+
+def _merged(*per_executable: Dict[str, Dict[str, object]]) -> Dict[str, Dict[str, object]]:
+    merged: Dict[str, Dict[str, object]] = {}
+    for mapping in per_executable:
+        for executable, values in mapping.items():
+            merged.setdefault(executable, {}).update(values)
+    return merged
 
 
 def event_times(scenario) -> list:

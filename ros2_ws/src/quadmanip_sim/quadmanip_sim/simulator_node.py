@@ -37,8 +37,8 @@ from sensor_msgs.msg import JointState
 from std_srvs.srv import Trigger
 
 from quadmanip_common.node_runtime import PublishCounts, run_node
-from quadmanip_common.protocol import EXIT_LOCKSTEP_TIMEOUT, EXIT_RECORDER_STALLED, EXIT_VEHICLE_LOST
-from quadmanip_common.protocol import time_ns_from_stamp
+from quadmanip_common.protocol import (EXIT_LOCKSTEP_TIMEOUT, EXIT_RECORDER_STALLED, EXIT_VEHICLE_LOST,
+                                       time_ns_from_stamp)
 from quadmanip_common.qos import LATCHED_EVENTS_QOS, RECORDED_UNTIL_QOS, STREAM_QOS
 from quadmanip_common.wire import COMMAND, CdrError
 from quadmanip_sim.command_check import ProblemThrottle, command_problem, payload_event_problem
@@ -164,9 +164,9 @@ class SimulatorNode(Node):
             return
         step = self.simulation.step
         self.get_logger().error(
-            f"lockstep: state {step} waits for the recorder, which reported every message stored only up to "
-            f"t = {max(self.recorded_until_ns, 0) / 1e9:.3f} s on '{self.resolve_topic_name('recorded_until')}' "
-            f"{waited:.1f} s ago (record_window_steps={self.config.record_window_steps})",
+            f"lockstep: state {step} has waited {waited:.1f} s for the recorder, which has reported every message "
+            f"stored only up to t = {max(self.recorded_until_ns, 0) / 1e9:.3f} s on "
+            f"'{self.resolve_topic_name('recorded_until')}' (record_window_steps={self.config.record_window_steps})",
             throttle_duration_sec=5.0)
         if self.config.on_lockstep_timeout == "stop":
             self.lockstep_timeout_time_s = self.simulation.observe()[1] / 1e9
@@ -253,6 +253,7 @@ class SimulatorNode(Node):
 
     def on_reset(self, _request, response):
         self.simulation.reset(self.config.initial_state)
+        self.recorder_wait_since = None  # step 0 goes out at once
         response.success, response.message = True, "reset to the initial state, step 0"
         if self.config.mode == "lockstep":
             self.publish_state()
