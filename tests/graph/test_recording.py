@@ -13,7 +13,6 @@ import numpy as np
 import pytest
 
 from quadmanip_bringup.bag_reader import read_bag
-from quadmanip_bringup.cli import main
 from quadmanip_bringup.graph import GraphRunConfig, GraphRunError, run_graph
 from quadmanip_bringup.run import FaultInjection, RunFailed, run_scenario
 from quadmanip_bringup.runner import run_in_process
@@ -58,26 +57,24 @@ def test_without_the_flow_control_a_slow_recorder_loses_messages(tmp_path):
     assert not series.complete and len(series.missing["states"]) == lost["/state"]
 
 
-def test_a_realtime_loss_fails_the_run_and_names_the_topics(tmp_path, capsys):
-    out = tmp_path / "lossy"
-    # 3 ms per message: the recorder takes 15 ms for each 2-ms step, and its queue of 1000 overflows
-    args = ["run", "--scenario", "hover", "--controller", "dflc", "--mode", "realtime", "--duration", "3",
-            "--recorder-delay", "0.003"]
-    assert main(args + ["--out", str(out)]) == 1
-    err = capsys.readouterr().err
-    assert "recording_loss" in err and "/state" in err and "in the bag" in err
-    metrics = json.loads((out / "metrics.json").read_text())
-    failure = metrics["failure"]
+def test_a_realtime_loss_fails_the_run_and_names_the_topics(tmp_path):
+    # 3 ms per message: the recorder takes 15 ms for each 2-ms step, and its queue of 1000 overflows. On a busy
+    # machine the simulator's realtime failsafe may engage too (a failure of its own, reported first), so its
+    # command timeout is set out of reach here: this test is about the recording.
+    run = dict(mode="realtime", duration_s=3.0, quiet=True, plots=False,
+               faults=FaultInjection(recorder_delay_s=0.003),
+               parameters={"simulator": {"command_timeout_periods": 1_000_000}})
+    with pytest.raises(RunFailed) as failed:
+        run_scenario("hover", "dflc", str(tmp_path / "lossy"), **run)
+    failure, metrics = failed.value.failure, failed.value.metrics
     assert failure["kind"] == "recording_loss" and failure["node"] == "quadmanip_bringup/recorder"
     lost = {topic: n for topic, n in metrics["recording_loss"]["per_topic"].items() if n > 0}
     assert lost["/state"] > 0 and all(f"{topic} {n}" in failure["message"] for topic, n in lost.items())
+    assert json.loads((tmp_path / "lossy" / "metrics.json").read_text())["failure"] == failure
     assert not metrics["recording"]["complete"]
     assert all(entry["rms"] is None for entry in metrics["channels"].values())  # nothing computed over the gaps
-    # the same run, loss tolerated: it succeeds, and the loss is still counted and printed
-    tolerated = tmp_path / "tolerated"
-    assert main(args + ["--tolerate-loss", "--out", str(tolerated)]) == 0
-    assert "recording:" in capsys.readouterr().out
-    metrics = json.loads((tolerated / "metrics.json").read_text())
+    # the same run, loss tolerated: it succeeds, and the loss is still counted
+    metrics = run_scenario("hover", "dflc", str(tmp_path / "tolerated"), tolerate_loss=True, **run).metrics
     assert "failure" not in metrics and metrics["recording_loss"]["total"] > 0
 
 

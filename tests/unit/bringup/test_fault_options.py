@@ -28,6 +28,8 @@ def test_kill_values():
     ("--drop-commands", "1.5", "must be a fraction in [0, 1]"),
     ("--command-delay", "-1", "must be a finite number of seconds >= 0"),
     ("--command-delay", "inf", "must be a finite number of seconds >= 0"),
+    ("--recorder-delay", "-0.1", "--recorder-delay: must be in [0, 10) s"),
+    ("--recorder-delay", "nan", "--recorder-delay: must be in [0, 10) s"),
 ])
 def test_out_of_range_fault_options_are_refused_by_the_parser(option, value, message, capsys):
     with pytest.raises(SystemExit) as exit_info:
@@ -42,3 +44,13 @@ def test_failure_entry_keeps_the_first_line_and_checks_the_kind():
                      "sim_time_s": 0.804, "message": "first"}
     with pytest.raises(ValueError, match="failure kind: must be one of"):
         failure_entry("oops", None, None, "")
+
+
+def test_tolerate_loss_is_accepted_and_an_in_process_run_reports_no_recording(tmp_path, capsys):
+    out = tmp_path / "run"
+    assert main(["run", "--scenario", "hover", "--controller", "dflc", "--in-process", "--duration", "0.1",
+                 "--tolerate-loss", "--out", str(out)]) == 0
+    assert "recording:" not in capsys.readouterr().out  # nothing was recorded, so nothing could be lost
+    assert main(["run", "--scenario", "hover", "--controller", "dflc", "--in-process", "--recorder-delay", "0.1",
+                 "--out", str(tmp_path / "refused")]) == 1
+    assert "fault injection needs the graph" in capsys.readouterr().err

@@ -108,7 +108,7 @@ def run_scenario(scenario_name: str, controller: str, out_dir: str, mode: str = 
     bar = None if quiet or progress is not None else ProgressBar(total, f"{scenario.name}/{controller}")
     progress = progress or bar
     os.makedirs(out_dir, exist_ok=True)
-    failsafe, outcome, failure = None, None, None
+    outcome, failure = None, None
     if in_process:
         start = time.perf_counter()
         report = None if progress is None else (lambda _step, t: progress(t, time.perf_counter() - start))
@@ -116,12 +116,12 @@ def run_scenario(scenario_name: str, controller: str, out_dir: str, mode: str = 
         series, wall, messages, mode = result.series, result.wall_time_s, {}, "in-process"
     else:
         executable = CONTROLLER_EXECUTABLES.get(controller, controller)
+        node_parameters = _merged(parameters or {}, faults.parameters(executable))
         start = time.perf_counter()
         try:
             outcome = run_graph(GraphRunConfig(scenario=scenario_name, controller=controller, out_dir=out_dir,
                                                mode=mode, duration_s=duration_s, real_time_factor=real_time_factor,
-                                               extra_parameters=_merged(parameters or {}, faults.parameters(executable)),
-                                               kill_at=dict(faults.kill_at)),
+                                               extra_parameters=node_parameters, kill_at=dict(faults.kill_at)),
                                 progress=progress)
         except GraphRunError as error:
             if bar is not None:
@@ -135,8 +135,8 @@ def run_scenario(scenario_name: str, controller: str, out_dir: str, mode: str = 
         topics = sorted(set(outcome.published) | set(outcome.recorded))
         messages = {topic: {"published": outcome.published.get(topic, 0), "recorded": outcome.recorded.get(topic, 0)}
                     for topic in topics}
-        if outcome.failsafe and outcome.failsafe.get("engagements"):
-            failsafe = outcome.failsafe
+        failsafe = outcome.failsafe
+        if failsafe and failsafe.get("engagements"):
             failure = failure_entry(
                 "failsafe", f"quadmanip_control/{executable}", failsafe.get("first_time_s"),
                 f"realtime failsafe engaged {failsafe['engagements']} time(s): commands older than the simulator's "
