@@ -185,7 +185,7 @@ def main(argv=None) -> int:
     reproduce.add_argument("--in-process", action="store_true", help="run in-process instead of through the graph")
     reproduce.set_defaults(handler=command_reproduce)
     bench = sub.add_parser("bench", help="speed against the bounds: DDS round trip, lockstep and in-process RTF, "
-                                         "per-step costs, recorder loss, memory (about 5 min)")
+                                         "per-step costs, flow-control cost, recorder loss, memory (about 4 min)")
     bench.add_argument("--json", help="also write the report to this JSON file")
     bench.add_argument("--out", help="directory for the graph runs' bags and logs (default runs/bench-<time>)")
     bench.add_argument("--quick", action="store_true", help="a few seconds of everything: checks the bench, "
