@@ -79,6 +79,23 @@ class RosTestGraph:
                                          f"{what}{self._process_report()}")
             self.executor.spin_once(timeout_sec=0.01)
 
+    def publish_until(self, publisher, message, condition: Callable[[], bool], timeout_s: float = 30.0,
+                      what: str = "condition", every_s: float = 0.5) -> None:
+        """Publish ``message`` every ``every_s`` s until ``condition`` holds.
+
+        A writer can match its reader before the reader has matched it, and what it sends meanwhile is not
+        delivered; on a busy machine that window is long. Re-sending until the answer comes makes a test's
+        first exchange independent of discovery's pace.
+        """
+        deadline = time.monotonic() + timeout_s
+        while not condition():
+            if time.monotonic() > deadline:
+                raise AssertionError(f"timed out after {timeout_s} s publishing until {what}{self._process_report()}")
+            publisher.publish(message)
+            resend_at = min(time.monotonic() + every_s, deadline)
+            while not condition() and time.monotonic() < resend_at:
+                self.executor.spin_once(timeout_sec=0.01)
+
     def start(self, package: str, executable: str, **kwargs):
         from quadmanip_bringup.processes import start_node
 

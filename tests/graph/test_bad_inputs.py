@@ -333,7 +333,8 @@ def test_trajectory_reads_only_stamp_and_step_of_a_state_with_nan_fields(ros, tm
     node.create_subscription(Setpoint, "setpoint", lambda msg: setpoints.setdefault(msg.step, msg), STREAM)
     state_pub = node.create_publisher(State, "state", STREAM)
     process = ros.start("quadmanip_control", "trajectory", parameters={"scenario": "hover"}, log_dir=str(tmp_path))
-    ros.spin_until(lambda: state_pub.get_subscription_count() > 0, timeout_s=30.0, what="trajectory subscription")
+    # a good state first, until its setpoint comes back: both directions are matched before the bad input goes
+    ros.publish_until(state_pub, _state(0), lambda: 0 in setpoints, timeout_s=30.0, what="the setpoint for step 0")
     state_pub.publish(b"\x00\x01\x00\x00" + bytes(8))  # no State: named in the log and dropped
     fragment = "ignored a state: quadmanip_msgs/State: 12 bytes do not decode"
     ros.spin_until(lambda: fragment in process.log_text(100), timeout_s=10.0, what=f"'{fragment}' in the log")
