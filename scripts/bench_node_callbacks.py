@@ -47,7 +47,6 @@ def main() -> None:
 
     from quadmanip_bringup.bench import cpu_model
     from quadmanip_control.nodes.controller_node import ControllerNode
-    from quadmanip_control.laws.registry import make_controller
     from quadmanip_control.nodes.trajectory_node import TrajectoryNode
     from quadmanip_sim.simulator_node import SimulatorNode
 
@@ -55,8 +54,7 @@ def main() -> None:
     rclpy.init(args=["--ros-args", "--log-level", "warn"])
     name = args.controller
     simulator = SimulatorNode()
-    controller = ControllerNode(name, lambda config, vehicle, period_s: make_controller(name, config, vehicle,
-                                                                                       period_s))
+    controller = ControllerNode(name)
     trajectory = TrajectoryNode()  # scenario "payload", the bench's
     for node, attributes in ((simulator, ("state_pub", "clock_pub", "odom_pub", "joint_pub")),
                              (controller, ("command_pub", "status_pub")),

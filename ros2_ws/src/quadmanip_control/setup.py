@@ -23,6 +23,7 @@ setup(
     entry_points={
         "console_scripts": [
             "trajectory = quadmanip_control.nodes.trajectory_node:main",
+            "controller = quadmanip_control.nodes.controller_node:main",
             "fbl_controller = quadmanip_control.nodes.controller_node:fbl_main",
             "dflc_controller = quadmanip_control.nodes.controller_node:dflc_main",
             "fmrlc_controller = quadmanip_control.nodes.controller_node:fmrlc_main",

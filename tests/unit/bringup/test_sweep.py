@@ -74,7 +74,7 @@ def test_failed_runs_are_rows_with_their_error(tmp_path):
 
 
 def test_bad_grids_are_refused_naming_the_field(tmp_path):
-    with pytest.raises(SweepError, match="grid.controllers: unknown controller 'pid'"):
+    with pytest.raises(SweepError, match="grid.controllers: controller 'pid': not a built-in law"):
         SweepGrid(["payload"], ["pid"])
     with pytest.raises(SweepError, match="grid.payload_masses_kg: .* >= 0 kg, got -0.1"):
         SweepGrid(["payload"], ["fbl"], [0.1, -0.1])

@@ -69,13 +69,14 @@ def test_controller_fills_the_status_of_every_channel():
     assert all(0.0 <= w <= 400.0 for w in out.rotor_speeds)
     channels = out.status.channels
     assert set(channels) == {"X", "Y", *LEARNING_CHANNELS}
+    diagnostics = out.status.diagnostics
+    assert list(diagnostics) == [f"{c}.{q}" for c in LEARNING_CHANNELS for q in ("g_e", "g_c", "y_m", "y_e", "p")]
     for name in LEARNING_CHANNELS:
-        s = channels[name]
-        for field in ("error", "output", "g_e", "g_c", "reference_model_output", "y_e", "p"):
-            assert math.isfinite(getattr(s, field)), (name, field)
-    assert channels["Z"].reference_model_output == pytest.approx(0.3)  # constant r: y_m stays on it
-    assert channels["Z"].y_e == pytest.approx(channels["Z"].reference_model_output - measurement(399).position[2])
-    assert math.isfinite(channels["X"].error) and math.isnan(channels["X"].g_e)
+        assert math.isfinite(channels[name].error) and math.isfinite(channels[name].output), name
+    assert all(math.isfinite(value) for value in diagnostics.values())
+    assert diagnostics["Z.y_m"] == pytest.approx(0.3)  # constant r: y_m stays on it
+    assert diagnostics["Z.y_e"] == pytest.approx(diagnostics["Z.y_m"] - measurement(399).position[2])
+    assert math.isfinite(channels["X"].error) and not any(name.startswith("X.") for name in diagnostics)
     assert out.status.requested_wrench[0] == pytest.approx(channels["Z"].output)
 
 

@@ -100,7 +100,8 @@ def test_controller_status_is_the_channels_values():
     for name in LEARNING_CHANNELS:
         channel, got = controller.channels[name], status[name]
         expected = (channel.e, channel.controller.g_e, channel.controller.g_c, channel.y_m, channel.y_e, channel.p)
-        assert (got.error, got.g_e, got.g_c, got.reference_model_output, got.y_e, got.p) == expected
+        diagnostics = out.status.diagnostics
+        assert (got.error, *(diagnostics[f"{name}.{q}"] for q in ("g_e", "g_c", "y_m", "y_e", "p"))) == expected
         assert all(type(v) is float for v in expected)
     assert out.status.requested_wrench == tuple(controller.channels[n].u for n in ("Z", "phi", "theta", "psi"))
     for name, torque, limit in zip(("theta1", "theta2"), out.joint_torques, controller._torque_limits):

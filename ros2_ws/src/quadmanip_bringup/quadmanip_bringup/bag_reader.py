@@ -5,7 +5,9 @@ States, setpoints, commands and controller statuses are joined on their
 starts at step 0, so every step from 0 to the last state's has a row: one
 whose state the bag lacks is a row of NaN (its time is step x period), and
 the series' ``missing`` lists it, with the states that lack their setpoint or
-their command (the last state excepted: the run ended there).
+their command (the last state excepted: the run ended there). Each
+ControllerStatus's channels and named diagnostics become the series'
+``status`` columns, whatever their names.
 """
 
 from __future__ import annotations
@@ -71,7 +73,24 @@ def read_bag(bag_dir: str) -> Tuple[TimeSeries, Dict[str, int], Dict[str, str]]:
             columns["command_joint_torques"][row] = commands[step].joint_torques
         if step in statuses:
             columns["mixer_saturated"][row] = float(statuses[step].mixer_saturated)
-    return TimeSeries(columns=columns, missing=missing), dict(counts), types
+    return TimeSeries(columns=columns, missing=missing, status=_status_columns(statuses, last + 1)), dict(counts), types
+
+
+def _status_columns(statuses, rows: int) -> Dict[str, np.ndarray]:
+    """name -> column of every channel's error and output and every named diagnostic (NaN where absent)."""
+    table: Dict[str, np.ndarray] = {}
+    for step, status in statuses.items():
+        if step >= rows:
+            continue
+        names = [*(f"{c}.error" for c in status.channels), *(f"{c}.output" for c in status.channels),
+                 *status.diagnostic_names]
+        values = [*status.error, *status.output, *status.diagnostic_values]
+        for name, value in zip(names, values):
+            column = table.get(name)
+            if column is None:
+                column = table[name] = np.full(rows, np.nan)
+            column[step] = value
+    return table
 
 
 def _period_ns(states) -> int:

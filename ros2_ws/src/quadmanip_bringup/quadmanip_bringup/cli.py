@@ -1,12 +1,12 @@
 """``scripts/quadmanip``: the command line. It parses arguments and calls the run API.
 
-  quadmanip run --scenario NAME|PATH --controller fbl|dflc|fmrlc [--mode lockstep|realtime]
-                [--out DIR] [--duration S] [--real-time-factor F] [--in-process] [--tolerate-loss]
-                [--drop-commands P] [--command-delay S] [--kill NODE@T] [--recorder-delay S]
-                (the last four: test-only fault injection)
+  quadmanip run --scenario NAME|PATH (--controller LAW | --controller-exe COMMAND [ARGS...])
+                [--mode lockstep|realtime] [--out DIR] [--duration S] [--real-time-factor F] [--in-process]
+                [--tolerate-loss] [--drop-commands P] [--command-delay S] [--kill NODE@T] [--recorder-delay S]
+                (the last four: test-only fault injection; --controller-exe takes the rest of the line)
   quadmanip plot BAG [--out DIR] [--scenario NAME|PATH] [--controller NAME]
   quadmanip reproduce [--out DIR] [--in-process]
-  quadmanip bench [--json FILE] [--out DIR] [--quick]
+  quadmanip bench [--json FILE] [--out DIR] [--controllers LAW ...] [--quick]
   quadmanip sweep [--scenarios ...] [--controllers ...] [--payload-masses KG ...] [--graph]
                   [--scheduler ADDRESS] [--workers N] [--duration S] [--out DIR]
 
@@ -18,16 +18,16 @@ and the bench are :mod:`~quadmanip_bringup.reproduce`,
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import datetime
 import json
 import os
 import signal
 import sys
-from typing import Tuple
-
-from quadmanip_control.laws.registry import CONTROLLERS as REGISTERED_CONTROLLERS
+from quadmanip_control.laws.registry import known_names
 from quadmanip_control.reference.scenario import load_scenario
 
+from quadmanip_bringup.arguments import fraction, law_spec, non_negative_seconds, parse_kill, recorder_delay
 from quadmanip_bringup.bag_reader import describe_missing, read_bag
 from quadmanip_bringup.bench import QUICK, BenchSettings, format_report, run_bench, write_report
 from quadmanip_bringup.graph import GraphRunError
@@ -43,41 +43,10 @@ def _default_out(*parts: str) -> str:
     return os.path.join("runs", "-".join((*parts, stamp)))
 
 
-def parse_kill(text: str) -> Tuple[str, float]:
-    """``NODE@T`` -> (executable, sim s); NODE is an executable name (simulator, trajectory, dflc_controller...)."""
-    node, sep, when = text.rpartition("@")
-    try:
-        time_s = float(when)
-    except ValueError:
-        time_s = float("nan")
-    if not sep or not node or not (time_s >= 0.0):
-        raise argparse.ArgumentTypeError(f"--kill: expected NODE@T with T a sim time >= 0 s, got {text!r}")
-    return node, time_s
-
-
-def _fraction(text: str) -> float:
-    value = float(text)
-    if not 0.0 <= value <= 1.0:
-        raise argparse.ArgumentTypeError(f"--drop-commands: must be a fraction in [0, 1], got {text}")
-    return value
-
-
-def _non_negative(text: str) -> float:
-    value = float(text)
-    if not value >= 0.0 or value == float("inf"):
-        raise argparse.ArgumentTypeError(f"--command-delay: must be a finite number of seconds >= 0, got {text}")
-    return value
-
-
-def _recorder_delay(text: str) -> float:
-    value = float(text)
-    if not 0.0 <= value < 10.0:
-        raise argparse.ArgumentTypeError(f"--recorder-delay: must be in [0, 10) s, got {text}")
-    return value
-
-
 def command_run(args) -> int:
-    out_dir = args.out or _default_out(os.path.splitext(os.path.basename(args.scenario))[0], args.controller)
+    label = (args.controller.rpartition(":")[2] or args.controller) if args.controller else \
+        os.path.basename(args.controller_exe[0])
+    out_dir = args.out or _default_out(os.path.splitext(os.path.basename(args.scenario))[0], label)
     faults = FaultInjection(drop_commands=args.drop_commands, command_delay_s=args.command_delay,
                             kill_at=dict(args.kill or []), recorder_delay_s=args.recorder_delay)
     if args.in_process and faults.any:
@@ -86,7 +55,7 @@ def command_run(args) -> int:
     try:
         metrics = run_scenario(args.scenario, args.controller, out_dir, args.mode, args.in_process, args.duration,
                                real_time_factor=args.real_time_factor, faults=faults,
-                               tolerate_loss=args.tolerate_loss).metrics
+                               tolerate_loss=args.tolerate_loss, controller_command=args.controller_exe).metrics
     except RunFailed as failed:
         failure = failed.failure
         if failed.metrics and "recording_loss" in failed.metrics:
@@ -138,7 +107,10 @@ def command_reproduce(args) -> int:
 
 def command_bench(args) -> int:
     out_dir = args.out or _default_out("bench")
-    report = run_bench(out_dir, QUICK if args.quick else BenchSettings())
+    settings = QUICK if args.quick else BenchSettings()
+    if args.controllers:
+        settings = dataclasses.replace(settings, controllers=tuple(args.controllers))
+    report = run_bench(out_dir, settings)
     print(format_report(report))
     if args.json:
         write_report(report, args.json)
@@ -155,7 +127,12 @@ def main(argv=None) -> int:
     sub = parser.add_subparsers(dest="command", required=True)
     run = sub.add_parser("run", help="run one scenario with one controller")
     run.add_argument("--scenario", required=True, help="scenario name (payload, operating_region, hover) or YAML path")
-    run.add_argument("--controller", required=True, choices=tuple(REGISTERED_CONTROLLERS))
+    run.add_argument("--controller", type=law_spec, metavar="LAW",
+                     help=f"the law: {', '.join(known_names())} (built in or registered in the entry-point group "
+                          "quadmanip.controllers), or package.module:ClassName on PYTHONPATH")
+    run.add_argument("--controller-exe", nargs=argparse.REMAINDER, metavar="COMMAND",
+                     help="instead of --controller: start this program (and the arguments after it: put this option "
+                          "last) as the controller node; it must answer state + setpoint with command")
     run.add_argument("--mode", default="lockstep", choices=("lockstep", "realtime"))
     run.add_argument("--out", help="output directory (default runs/<scenario>-<controller>-<time>)")
     run.add_argument("--duration", type=float, help="stop after this many seconds of sim time")
@@ -165,13 +142,13 @@ def main(argv=None) -> int:
     run.add_argument("--tolerate-loss", action="store_true",
                      help="accept a bag that lacks published messages (a realtime run on a busy machine); the loss "
                           "is still counted, printed and written to metrics.json")
-    run.add_argument("--drop-commands", type=_fraction, default=0.0, metavar="P",
+    run.add_argument("--drop-commands", type=fraction, default=0.0, metavar="P",
                      help="TEST-ONLY fault injection: the controller drops a fraction P of its commands (fixed seed)")
-    run.add_argument("--command-delay", type=_non_negative, default=0.0, metavar="S",
+    run.add_argument("--command-delay", type=non_negative_seconds, default=0.0, metavar="S",
                      help="TEST-ONLY fault injection: the controller delays each command by S wall seconds")
     run.add_argument("--kill", type=parse_kill, action="append", metavar="NODE@T",
                      help="TEST-ONLY fault injection: SIGKILL executable NODE (e.g. dflc_controller) at sim time T")
-    run.add_argument("--recorder-delay", type=_recorder_delay, default=0.0, metavar="S",
+    run.add_argument("--recorder-delay", type=recorder_delay, default=0.0, metavar="S",
                      help="TEST-ONLY fault injection: the recorder sleeps S wall seconds after storing each message")
     run.set_defaults(handler=command_run)
     plot = sub.add_parser("plot", help="recreate plots and metrics from a recorded bag")
@@ -188,12 +165,16 @@ def main(argv=None) -> int:
                                          "per-step costs, flow-control cost, recorder loss, memory (about 4 min)")
     bench.add_argument("--json", help="also write the report to this JSON file")
     bench.add_argument("--out", help="directory for the graph runs' bags and logs (default runs/bench-<time>)")
+    bench.add_argument("--controllers", nargs="+", type=law_spec, metavar="LAW",
+                       help="the laws to bench (default fbl dflc fmrlc), as run --controller takes them")
     bench.add_argument("--quick", action="store_true", help="a few seconds of everything: checks the bench, "
                                                             "its numbers mean little")
     bench.set_defaults(handler=command_bench)
     add_sweep_arguments(sub.add_parser("sweep", help="a grid of independent runs on Dask (payload mass x "
                                                      "controllers, ...), tabulated and plotted"))
     args = parser.parse_args(argv)
+    if args.command == "run" and (args.controller is None) == (not args.controller_exe):
+        run.error("give one of --controller LAW or --controller-exe COMMAND [ARGS...]")
     # SIGTERM ends a run like Ctrl-C: the launcher's cleanup stops every node it started
     signal.signal(signal.SIGTERM, _raise_keyboard_interrupt)
     try:

@@ -1,6 +1,14 @@
 """Run a scenario through the ROS graph: simulator, trajectory, a controller and the recorder
 as separate processes (resolved as ``ros2 run`` would), in a fresh ROS domain.
 
+The controller is a built-in law's executable (``fbl_controller``...), the
+generic ``controller`` executable running any law spec (its ``law``
+parameter), or a user's own command. It starts first; the launcher then waits
+for the node that publishes ``command`` and subscribes ``state`` and
+``setpoint`` (:mod:`~quadmanip_bringup.controller_discovery`), whatever its
+name, and records ``controller_status`` in the flow control only if that node
+publishes it.
+
 The launcher watches ``scenario_status`` for the end and ``/clock`` for
 progress; it fails, naming the node, when a process dies or the run stalls.
 In lockstep the simulator runs with ``on_lockstep_timeout=stop``: when the
@@ -10,7 +18,7 @@ recorder is part of the lockstep's flow control (the simulator stays within
 ``RECORD_WINDOW_STEPS`` of what the recorder has stored), so a lockstep bag
 holds every message however busy the machine; a recorder that stalls stops
 the run the same way, and the verdict names it. The simulator starts only
-once the recorder, the trajectory node, the controller and this launcher
+once the controller, the recorder, the trajectory node and this launcher
 all subscribe to what they need, so the launcher sees sim time from the
 first step.
 Processes are stopped in data-flow order (simulator first, recorder last,
@@ -23,7 +31,7 @@ import dataclasses
 import json
 import os
 import time
-from typing import Callable, Dict, List, Optional
+from typing import Callable, Dict, List, Optional, Sequence, Tuple
 
 import rclpy
 from quadmanip_msgs.msg import ScenarioStatus
@@ -32,13 +40,16 @@ from rclpy.signals import SignalHandlerOptions
 from rosgraph_msgs.msg import Clock
 
 from quadmanip_common.protocol import (DEFAULT_PUBLISH_RATE_HZ, EXIT_LOCKSTEP_TIMEOUT, EXIT_RECORDER_STALLED,
-                                       EXIT_VEHICLE_LOST, RECORD_WINDOW_STEPS)
+                                       EXIT_VEHICLE_LOST, FLOW_TOPICS, RECORD_WINDOW_STEPS)
 from quadmanip_common.qos import LATCHED_STATUS_QOS, MONITOR_CLOCK_QOS
 from quadmanip_control.reference.scenario import load_scenario
 
-from quadmanip_bringup.processes import ExecutableNotFound, NodeProcess, reserved_domain, start_node, wait_for_nodes
+from quadmanip_bringup.controller_discovery import wait_for_controller
+from quadmanip_bringup.processes import (ExecutableNotFound, NodeProcess, reserved_domain, start_command, start_node,
+                                         wait_for_nodes)
 
-CONTROLLER_EXECUTABLES = {"fbl": "fbl_controller", "dflc": "dflc_controller", "fmrlc": "fmrlc_controller"}
+BUILT_IN_EXECUTABLES = {"fbl": "fbl_controller", "dflc": "dflc_controller", "fmrlc": "fmrlc_controller"}
+GENERIC_CONTROLLER_EXECUTABLE = "controller"  # runs any law spec given as its `law` parameter
 MODES = ("lockstep", "realtime")
 
 
@@ -63,7 +74,7 @@ class GraphRunError(RuntimeError):
 @dataclasses.dataclass
 class GraphRunConfig:
     scenario: str  # name or path
-    controller: str  # fbl | dflc | fmrlc
+    controller: str  # a law spec (quadmanip_control.laws.registry); only a label with controller_command
     out_dir: str
     mode: str = "lockstep"
     publish_rate_hz: float = DEFAULT_PUBLISH_RATE_HZ
@@ -73,6 +84,7 @@ class GraphRunConfig:
     startup_timeout_s: float = 30.0
     domain_id: Optional[int] = None  # tried first; otherwise any domain no other quadmanip run holds
     controller_executable: Optional[str] = None  # override (tests use it to start a missing one)
+    controller_command: Optional[Sequence[str]] = None  # a user's own controller program and its arguments
     extra_parameters: Dict[str, Dict[str, object]] = dataclasses.field(default_factory=dict)  # per executable
     kill_at: Dict[str, float] = dataclasses.field(default_factory=dict)  # fault injection: executable -> sim s
 
@@ -88,6 +100,15 @@ class GraphRunOutcome:
     vehicle_lost: bool  # the simulator ended the run early: the vehicle was lost (see its log)
     peak_rss_kb: Dict[str, Optional[int]]  # executable -> peak resident memory sampled just before the stop
     failsafe: Optional[Dict[str, object]] = None  # realtime: {"engagements", "first_time_s"} from the simulator
+    controller_node: str = ""  # the node that answered the simulator, e.g. /dflc_controller
+    controller_process: str = ""  # what the verdicts name: package/executable, or the command's program
+
+
+def controller_executable(spec: str) -> Tuple[str, Dict[str, object]]:
+    """The quadmanip_control executable that runs law ``spec``, and the parameters it needs for it."""
+    if spec in BUILT_IN_EXECUTABLES:
+        return BUILT_IN_EXECUTABLES[spec], {}
+    return GENERIC_CONTROLLER_EXECUTABLE, {"law": spec}
 
 
 def _read_counts(path: str, key: str) -> Dict[str, int]:
@@ -112,9 +133,11 @@ def _run_graph_in_domain(config: GraphRunConfig, domain_id: int,
                          progress: Optional[Callable[[float, float], None]]) -> GraphRunOutcome:
     if config.mode not in MODES:
         raise ValueError(f"mode: must be one of {list(MODES)}, got {config.mode!r}")
-    executable = config.controller_executable or CONTROLLER_EXECUTABLES.get(config.controller)
-    if executable is None:
-        raise ValueError(f"controller: must be one of {sorted(CONTROLLER_EXECUTABLES)}, got {config.controller!r}")
+    if config.controller_command:
+        executable, law_parameters = os.path.basename(config.controller_command[0]), {}
+    else:
+        executable, law_parameters = controller_executable(config.controller)
+        executable = config.controller_executable or executable
     os.makedirs(config.out_dir, exist_ok=True)
     bag_dir = os.path.join(config.out_dir, "bag")
     log_dir = os.path.join(config.out_dir, "logs")
@@ -162,6 +185,17 @@ def _run_graph_in_domain(config: GraphRunConfig, domain_id: int,
         processes.append(process)
         return process
 
+    def start_controller(period_s: float) -> NodeProcess:
+        if not config.controller_command:
+            return start("quadmanip_control", executable, {**law_parameters, "period_s": period_s,
+                                                           "stats_file": stats(executable)})
+        try:
+            process = start_command(config.controller_command, domain_id, log_dir=log_dir)
+        except ExecutableNotFound as error:
+            raise GraphRunError(str(error), node=config.controller_command[0]) from None
+        processes.append(process)
+        return process
+
     def check_alive() -> bool:
         """False once the simulator ended the run because the vehicle was lost; raises if a node died."""
         for process in processes:
@@ -169,10 +203,11 @@ def _run_graph_in_domain(config: GraphRunConfig, domain_id: int,
                 return False
             if process.executable == "simulator" and process.returncode() == EXIT_LOCKSTEP_TIMEOUT:
                 # the simulator waited for a command that never came: name the node that publishes `command`
-                silent = next((p.name for p in processes if p.executable == executable), executable)
+                silent = controller.name
                 raise GraphRunError(f"lockstep timeout: no command from {silent} (the publisher of 'command') "
                                     f"at sim time {latest['t']:.3f} s; the simulator's watchdog stopped the run; "
-                                    f"simulator log {process.log_path}:\n{process.log_text(10)}",
+                                    f"simulator log {process.log_path}:\n{process.log_text(10)}\n"
+                                    f"{silent} log {controller.log_path}:\n{controller.log_text(10)}",
                                     node=silent, kind="lockstep_timeout", sim_time_s=latest["t"])
             if process.executable == "simulator" and process.returncode() == EXIT_RECORDER_STALLED:
                 recorder = next((p.name for p in processes if p.executable == "recorder"), "recorder")
@@ -190,14 +225,19 @@ def _run_graph_in_domain(config: GraphRunConfig, domain_id: int,
         # No use_sim_time: every node takes its times from the stamps of the messages it handles (the
         # recorder too), and with it each would also deserialize every /clock message.
         period_s = 1.0 / config.publish_rate_hz
+        controller = start_controller(period_s)
+        try:
+            endpoints = wait_for_controller(monitor, controller, timeout_s=config.startup_timeout_s)
+        except RuntimeError as error:
+            raise GraphRunError(str(error), node=controller.name, kind="startup", sim_time_s=0.0) from None
+        flow_topics = [t for t in FLOW_TOPICS if endpoints.publishes_status or t != "controller_status"]
         start("quadmanip_bringup", "recorder", {"output": bag_dir, "stats_file": stats("recorder"),
-                                                "period_s": period_s})
-        start("quadmanip_control", executable, {"period_s": period_s, "stats_file": stats(executable)})
+                                                "period_s": period_s, "flow_topics": flow_topics})
         start("quadmanip_control", "trajectory", {"scenario": config.scenario, "period_s": period_s,
                                                   "stats_file": stats("trajectory")})
         try:
-            wait_for_nodes(monitor, ["recorder", f"{config.controller}_controller", "trajectory"],
-                           timeout_s=config.startup_timeout_s, processes=processes)
+            wait_for_nodes(monitor, ["recorder", "trajectory"], timeout_s=config.startup_timeout_s,
+                           processes=processes)
         except RuntimeError as error:
             dead = next((p.name for p in processes if not p.alive()), None)
             raise GraphRunError(str(error), node=dead, kind="startup", sim_time_s=0.0) from None
@@ -247,7 +287,8 @@ def _run_graph_in_domain(config: GraphRunConfig, domain_id: int,
     return GraphRunOutcome(bag_dir=bag_dir, log_dir=log_dir, sim_time_s=latest["t"], wall_time_s=wall_time,
                            published=published, recorded=_read_counts(stats("recorder"), "recorded"),
                            vehicle_lost=vehicle_lost, peak_rss_kb=peak_rss,
-                           failsafe=_read_stats(stats("simulator")).get("failsafe"))
+                           failsafe=_read_stats(stats("simulator")).get("failsafe"),
+                           controller_node=endpoints.node, controller_process=controller.name)
 
 
 def _read_stats(path: str) -> Dict[str, object]:

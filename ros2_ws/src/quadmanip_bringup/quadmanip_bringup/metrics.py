@@ -93,7 +93,18 @@ def run_metrics(series: TimeSeries, scenario: Scenario, controller: str, mode: s
         "channels": channel_metrics(series, scenario, duration_s),
         "messages": messages or {},
         "recording": recording_entry(series),
+        "controller_status": status_summary(series),
     }
+
+
+def status_summary(series: TimeSeries) -> Dict[str, dict]:
+    """mean, min, max and final of every column the law reported (ControllerStatus), over its finite values."""
+    summary = {}
+    for name, column in series.status.items():
+        finite = column[np.isfinite(column)]
+        summary[name] = ({"mean": float(np.mean(finite)), "min": float(np.min(finite)), "max": float(np.max(finite)),
+                          "final": float(finite[-1])} if finite.size else dict.fromkeys(("mean", "min", "max", "final")))
+    return summary
 
 
 def recording_entry(series: TimeSeries) -> dict:
@@ -106,7 +117,7 @@ def recording_entry(series: TimeSeries) -> dict:
 
 
 FAILURE_KINDS = ("node_died", "lockstep_timeout", "recorder_stalled", "stalled", "startup", "failsafe",
-                 "recording_loss")
+                 "recording_loss", "controller_error")
 
 
 def failure_entry(kind: str, node: Optional[str], sim_time_s: Optional[float], message: str) -> dict:

@@ -85,14 +85,50 @@ def plot_actuators(series: TimeSeries, path: str, title: str = "", events: Seque
     return _save(figure, path, title)
 
 
+MAX_STATUS_PANELS = 12
+
+
+def status_groups(names: Sequence[str]) -> Dict[str, List[str]]:
+    """Status columns grouped into panels by quantity: ``Z.g_e`` and ``phi.g_e`` share the panel ``g_e``.
+
+    A name without a dot is a panel of its own. Whatever a law names its diagnostics, each is drawn once.
+    """
+    groups: Dict[str, List[str]] = {}
+    for name in names:
+        groups.setdefault(name.rpartition(".")[2], []).append(name)
+    return groups
+
+
+def plot_status(series: TimeSeries, path: str, title: str = "", events: Sequence[float] = ()) -> str:
+    """What the law reported (ControllerStatus), one panel per quantity; at most MAX_STATUS_PANELS panels."""
+    groups = list(status_groups(list(series.status)).items())
+    shown = groups[:MAX_STATUS_PANELS]
+    figure, axes = plt.subplots(len(shown), 1, figsize=(8, 1.9 * len(shown) + 0.6), sharex=True, squeeze=False)
+    status = series.status
+    for axis, (quantity, names) in zip(axes[:, 0], shown):
+        for name in names:
+            axis.plot(series.t, status[name], linewidth=0.9, label=name.rpartition(".")[0] or name)
+        _mark_events(axis, events)
+        axis.set_ylabel(quantity)
+        axis.grid(True, alpha=0.3)
+        axis.legend(loc="upper right", fontsize=7, ncol=min(len(names), 8))
+    axes[-1, 0].set_xlabel("sim time [s]")
+    if len(groups) > len(shown):
+        title += f" ({len(groups) - len(shown)} more quantities in the bag, not drawn)"
+    return _save(figure, path, title)
+
+
 def write_run_plots(series: TimeSeries, out_dir: str, label: str, title: str,
                     events: Sequence[float] = ()) -> List[str]:
-    """The four plots of one run, into ``out_dir``."""
+    """The plots of one run, into ``out_dir``: four, and the law's own status when it reported any."""
     os.makedirs(out_dir, exist_ok=True)
     runs = {label: series}
-    return [
+    files = [
         plot_channels(runs, os.path.join(out_dir, "paper_channels.png"), PAPER_CHANNELS, title, events),
         plot_channels(runs, os.path.join(out_dir, "all_channels.png"), SETPOINT_CHANNELS, title, events),
         plot_actuators(series, os.path.join(out_dir, "actuators.png"), title, events),
         plot_errors(runs, os.path.join(out_dir, "tracking_errors.png"), title, events),
     ]
+    if series.status:
+        files.append(plot_status(series, os.path.join(out_dir, "controller_status.png"), title, events))
+    return files

@@ -13,6 +13,7 @@ import dataclasses
 import fcntl
 import os
 import random
+import shutil
 import signal
 import subprocess
 import tempfile
@@ -90,14 +91,16 @@ def ros_environment(domain_id: int, extra: Optional[Mapping[str, str]] = None) -
 class NodeProcess:
     """One started node executable, its log file, and how to stop it."""
 
-    package: str
+    package: str  # "" for a command that is not a package's executable (``start_command``)
     executable: str
     popen: subprocess.Popen
     log_path: str
+    command: Sequence[str] = ()
 
     @property
     def name(self) -> str:
-        return f"{self.package}/{self.executable}"
+        """``package/executable``, or the command's program as it was given."""
+        return f"{self.package}/{self.executable}" if self.package else self.command[0]
 
     def alive(self) -> bool:
         return self.popen.poll() is None
@@ -155,16 +158,42 @@ def start_node(package: str, executable: str, domain_id: int, *,
         command.append("--ros-args")
         for key, value in parameters.items():
             command += ["-p", f"{key}:={_parameter_literal(value)}"]
+    popen, log_path = _spawn(command, executable, domain_id, log_dir, env)
+    return NodeProcess(package, executable, popen, log_path, command)
+
+
+def start_command(command: Sequence[str], domain_id: int, *, log_dir: Optional[str] = None,
+                  env: Optional[Mapping[str, str]] = None) -> NodeProcess:
+    """Start any program (a user's node, in any language) in ``domain_id``, logging like a node.
+
+    ``command[0]`` is a path or a name looked up on PATH; ExecutableNotFound says which when it is neither.
+    """
+    if not command or not command[0]:
+        raise ExecutableNotFound("controller command: empty")
+    program = command[0]
+    found = program if os.sep in program else shutil.which(program)
+    if not found or not os.path.isfile(found):
+        raise ExecutableNotFound(f"controller command: {program!r} not found"
+                                 + ("" if os.sep in program else " on PATH"))
+    if not os.access(found, os.X_OK):
+        raise ExecutableNotFound(f"controller command: {program!r} is not executable (chmod +x it)")
+    executable = os.path.basename(program)
+    popen, log_path = _spawn([found, *command[1:]], executable, domain_id, log_dir, env)
+    return NodeProcess("", executable, popen, log_path, list(command))
+
+
+def _spawn(command: Sequence[str], log_name: str, domain_id: int, log_dir: Optional[str],
+           env: Optional[Mapping[str, str]]):
     log_dir = log_dir or tempfile.mkdtemp(prefix="quadmanip-logs-")
     os.makedirs(log_dir, exist_ok=True)
-    log_path = os.path.join(log_dir, f"{executable}.log")
+    log_path = os.path.join(log_dir, f"{log_name}.log")
     log = open(log_path, "w", encoding="utf-8")  # the child keeps its own copy of the descriptor
     try:
         popen = subprocess.Popen(command, stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
                                  env=ros_environment(domain_id, env), start_new_session=True)
     finally:
         log.close()
-    return NodeProcess(package, executable, popen, log_path)
+    return popen, log_path
 
 
 def _parameter_literal(value: object) -> str:
@@ -197,3 +226,4 @@ def wait_for_nodes(graph_node, names: Sequence[str], timeout_s: float = 20.0,
         time.sleep(0.05)
     logs = "".join(f"\n--- {p.name} ({p.log_path}):\n{p.log_text()}" for p in processes)
     raise RuntimeError(f"node(s) {missing} did not appear in the ROS graph within {timeout_s} s{logs}")
+

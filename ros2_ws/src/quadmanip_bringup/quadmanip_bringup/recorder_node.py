@@ -34,13 +34,13 @@ from rosbags.rosbag2 import StoragePlugin, Writer
 from rosgraph_msgs.msg import Clock
 
 from quadmanip_common.node_runtime import run_node
-from quadmanip_common.protocol import DEFAULT_PERIOD_S, RECORD_REPORT_EVERY_STEPS, stamp_parts, time_ns_from_stamp
+from quadmanip_common.protocol import (DEFAULT_PERIOD_S, FLOW_TOPICS, RECORD_REPORT_EVERY_STEPS, stamp_parts,
+                                       time_ns_from_stamp)
 from quadmanip_common.qos import LATCHED_EVENTS_QOS, RECORDED_UNTIL_QOS, RECORDER_QOS
 
 from quadmanip_bringup.bag_types import GRAPH_TOPICS, quadmanip_typestore
 
 LATCHED_TOPICS = ("payload_event", "scenario_status")  # published transient-local by the trajectory node
-FLOW_TOPICS = ("/clock", "state", "setpoint", "command", "controller_status")  # one message per step each
 DRAIN_QUIET_S = 0.5  # s without a message that ends the drain after a stop signal
 
 

@@ -1,5 +1,10 @@
 """Run one scenario with one controller, through the ROS graph or in-process, and return its outcome.
 
+The controller is a law spec (a built-in name, an entry-point name, or
+``package.module:ClassName``; :mod:`quadmanip_control.laws.registry`), flown
+in-process or in the generic ``controller`` node, or, through the graph
+only, a command that starts a user's own controller program.
+
 The one entry point the command line, the reproduction, sweeps and the bench
 use: :func:`run_scenario` flies the scenario, writes ``metrics.json`` and the
 plots into ``out_dir`` (and, through the graph, the bag and the nodes' logs),
@@ -18,15 +23,15 @@ import dataclasses
 import json
 import os
 import time
-from typing import Callable, Dict, Optional
+from typing import Callable, Dict, Optional, Sequence
 
 import numpy
 
-from quadmanip_control.laws.registry import make_controller
+from quadmanip_control.laws.registry import controller_class, make_controller
 from quadmanip_control.reference.scenario import load_scenario
 
 from quadmanip_bringup.bag_reader import read_bag
-from quadmanip_bringup.graph import CONTROLLER_EXECUTABLES, GraphRunConfig, GraphRunError, GraphRunOutcome, run_graph
+from quadmanip_bringup.graph import GraphRunConfig, GraphRunError, GraphRunOutcome, controller_executable, run_graph
 from quadmanip_bringup.metrics import failure_entry, run_metrics
 from quadmanip_bringup.plots import write_run_plots
 from quadmanip_bringup.progress import ProgressBar
@@ -86,26 +91,41 @@ class RunOutcome:
     graph: Optional[GraphRunOutcome] = None  # the launcher's account of a graph run (counts, memory, logs)
 
 
-def run_scenario(scenario_name: str, controller: str, out_dir: str, mode: str = "lockstep",
+def run_scenario(scenario_name: str, controller: Optional[str], out_dir: str, mode: str = "lockstep",
                  in_process: bool = False, duration_s: Optional[float] = None, quiet: bool = False,
                  real_time_factor: float = 1.0, faults: Optional[FaultInjection] = None,
                  progress: Optional[Callable[[float, float], None]] = None, plots: bool = True,
                  tolerate_loss: bool = False,
-                 parameters: Optional[Dict[str, Dict[str, object]]] = None) -> RunOutcome:
+                 parameters: Optional[Dict[str, Dict[str, object]]] = None,
+                 controller_command: Optional[Sequence[str]] = None) -> RunOutcome:
     """Fly ``scenario_name`` (a name or a YAML path) with the law ``controller``; outputs go into ``out_dir``.
 
-    ``mode`` is lockstep or realtime (graph only); ``duration_s`` stops
-    earlier than the scenario's end; ``quiet`` hides the progress line;
-    ``progress(sim_s, wall_s)``, if given, is called instead of it while the
-    run goes; ``plots=False`` writes metrics.json only; ``parameters``
-    (executable -> {name: value}) are ROS parameters for the nodes of a graph run.
+    ``controller`` is a law spec; or None with ``controller_command``, a
+    user's controller program and its arguments (graph only), labelled in
+    the outputs by the node name it answers with. ``mode`` is lockstep or
+    realtime (graph only); ``duration_s`` stops earlier than the scenario's
+    end; ``quiet`` hides the progress line; ``progress(sim_s, wall_s)``, if
+    given, is called instead of it while the run goes; ``plots=False`` writes
+    metrics.json only; ``parameters`` (executable -> {name: value}) are ROS
+    parameters for the nodes of a graph run. A bad spec raises
+    ``ControllerSpecError`` (a ValueError) before anything starts; a law
+    that raises or answers with a bad command in-process ends the run with
+    a ``controller_error`` failure.
     """
     faults = faults or FaultInjection()
     if in_process and (faults.any or parameters):
         raise ValueError("fault injection and node parameters need the graph, not an in-process run")
+    if (controller is None) == (not controller_command):
+        raise ValueError("give either a controller (law spec) or a controller command, not both or neither")
+    if controller_command and in_process:
+        raise ValueError("a controller command runs as a node: it needs the graph, not an in-process run")
+    if controller_command and faults.controller_parameters():
+        raise ValueError("--drop-commands/--command-delay are faults of quadmanip's controller node; a controller "
+                         "command cannot take them (use --kill to stop it)")
+    label = controller_class(controller).name if controller else os.path.basename(controller_command[0])
     scenario = load_scenario(scenario_name)
     total = scenario.duration_s if duration_s is None else min(duration_s, scenario.duration_s)
-    bar = None if quiet or progress is not None else ProgressBar(total, f"{scenario.name}/{controller}")
+    bar = None if quiet or progress is not None else ProgressBar(total, f"{scenario.name}/{label}")
     progress = progress or bar
     os.makedirs(out_dir, exist_ok=True)
     outcome, failure = None, None
@@ -114,38 +134,50 @@ def run_scenario(scenario_name: str, controller: str, out_dir: str, mode: str = 
         report = None if progress is None else (lambda _step, t: progress(t, time.perf_counter() - start))
         result = run_in_process(scenario, make_controller(controller), duration_s=total, on_step=report)
         series, wall, messages, mode = result.series, result.wall_time_s, {}, "in-process"
+        if result.controller_failure is not None:
+            failure = failure_entry("controller_error", f"law {controller}", result.controller_failure.time_s,
+                                    result.controller_failure.message)
     else:
-        executable = CONTROLLER_EXECUTABLES.get(controller, controller)
+        executable = (os.path.basename(controller_command[0]) if controller_command
+                      else controller_executable(controller)[0])
         node_parameters = _merged(parameters or {}, faults.parameters(executable))
         start = time.perf_counter()
         try:
-            outcome = run_graph(GraphRunConfig(scenario=scenario_name, controller=controller, out_dir=out_dir,
-                                               mode=mode, duration_s=duration_s, real_time_factor=real_time_factor,
-                                               extra_parameters=node_parameters, kill_at=dict(faults.kill_at)),
+            outcome = run_graph(GraphRunConfig(scenario=scenario_name, controller=controller or label,
+                                               out_dir=out_dir, mode=mode, duration_s=duration_s,
+                                               real_time_factor=real_time_factor, extra_parameters=node_parameters,
+                                               kill_at=dict(faults.kill_at), controller_command=controller_command),
                                 progress=progress)
         except GraphRunError as error:
             if bar is not None:
                 bar.done()
             failure = failure_entry(error.kind, error.node, error.sim_time_s, str(error))
-            metrics = _failed_run_metrics(os.path.join(out_dir, "bag"), scenario, controller, mode,
+            metrics = _failed_run_metrics(os.path.join(out_dir, "bag"), scenario, label, mode,
                                           time.perf_counter() - start, failure)
             raise RunFailed(str(error), failure, metrics) from error
+        if controller_command:
+            label = outcome.controller_node.lstrip("/")
         series, _counts, _types = read_bag(outcome.bag_dir)
         wall = outcome.wall_time_s
         topics = sorted(set(outcome.published) | set(outcome.recorded))
-        messages = {topic: {"published": outcome.published.get(topic, 0), "recorded": outcome.recorded.get(topic, 0)}
+        # published is None for a topic no quadmanip node counts (a user's own controller's)
+        messages = {topic: {"published": outcome.published.get(topic), "recorded": outcome.recorded.get(topic, 0)}
                     for topic in topics}
         failsafe = outcome.failsafe
         if failsafe and failsafe.get("engagements"):
             failure = failure_entry(
-                "failsafe", f"quadmanip_control/{executable}", failsafe.get("first_time_s"),
+                "failsafe", outcome.controller_process, failsafe.get("first_time_s"),
                 f"realtime failsafe engaged {failsafe['engagements']} time(s): commands older than the simulator's "
                 f"command_timeout_periods (see logs/simulator.log)")
     if bar is not None:
         bar(total, wall)
         bar.done()
-    metrics = run_metrics(series, scenario, controller, mode, wall, messages, duration_s=total)
+    metrics = run_metrics(series, scenario, label, mode, wall, messages, duration_s=total)
+    metrics["law"] = controller
+    if controller_command:
+        metrics["controller_command"] = list(controller_command)
     if outcome is not None:
+        metrics["controller_node"] = outcome.controller_node
         metrics["recording_loss"] = recording_loss(outcome.published, outcome.recorded)
         lost = {topic: n for topic, n in metrics["recording_loss"]["per_topic"].items() if n > 0}
         if lost and failure is None and not tolerate_loss:
@@ -158,8 +190,7 @@ def run_scenario(scenario_name: str, controller: str, out_dir: str, mode: str = 
         metrics["failure"] = failure
     write_metrics(metrics, out_dir)
     if plots:
-        write_run_plots(series, out_dir, controller.upper(), f"{scenario.name} — {controller.upper()}",
-                        event_times(scenario))
+        write_run_plots(series, out_dir, label.upper(), f"{scenario.name} — {label.upper()}", event_times(scenario))
     result = RunOutcome(metrics, series, out_dir, outcome)
     if failure is not None:
         raise RunFailed(failure["message"], failure, metrics, result)

@@ -7,7 +7,9 @@ apply due payload events, the command, and integrate one period. The
 simulator node drives the same ``Simulation`` class, the trajectory node the
 same ``Scenario.reference`` and the controller nodes the same controller
 classes, so a lockstep graph run and this run give identical state sequences.
-It is what controller tests, sweeps and benchmarks use.
+It is what controller tests, sweeps and benchmarks use. A law whose
+``update`` raises or answers with something that is not 4 + 2 finite numbers
+ends the run there; the result's ``controller_failure`` says where and why.
 """
 
 from __future__ import annotations
@@ -18,7 +20,7 @@ import time
 from typing import Callable, Optional
 
 from quadmanip_common.protocol import DEFAULT_PERIOD_NS
-from quadmanip_control.interfaces import Controller, Measurement, Reference
+from quadmanip_control.interfaces import Controller, Measurement, Reference, output_problem
 from quadmanip_control.reference.scenario import Scenario
 from quadmanip_sim.params import PlantParams, load_plant_params
 from quadmanip_sim.plant import InitialState, Observation, Plant, PlantDivergedError
@@ -56,6 +58,7 @@ class RunResult:
     series: TimeSeries  # one row per state the controller answered
     diverged_at_s: Optional[float]  # sim time of the first diverged state, None if it stayed stable
     wall_time_s: float
+    controller_failure: Optional["ControllerFailure"] = None  # the law raised or answered with a bad command
 
     @property
     def stable(self) -> bool:
@@ -64,6 +67,15 @@ class RunResult:
     @property
     def sim_time_s(self) -> float:
         return float(self.series.t[-1]) if len(self.series) else 0.0
+
+
+@dataclasses.dataclass(frozen=True)
+class ControllerFailure:
+    """The step at which a law failed, and how (its exception, or what was wrong with its answer)."""
+
+    step: int
+    time_s: float
+    message: str
 
 
 def run_in_process(scenario: Scenario, controller: Controller, *,
@@ -92,6 +104,7 @@ def run_in_process(scenario: Scenario, controller: Controller, *,
     last_step = math.ceil(round(duration_s * 1e9) / period_ns)
     series = TimeSeries(capacity=last_step + 1)
     diverged_at: Optional[float] = None
+    failure: Optional[ControllerFailure] = None
     wall_start = time.perf_counter()
     while True:
         step, time_ns, observation = simulation.observe()
@@ -101,7 +114,15 @@ def run_in_process(scenario: Scenario, controller: Controller, *,
             series.append(step, t, observation, reference, None)
             diverged_at = t
             break
-        output = controller.update(measurement_from_observation(time_ns, observation), reference)
+        try:
+            output = controller.update(measurement_from_observation(time_ns, observation), reference)
+            problem = output_problem(output)
+        except Exception as error:  # noqa: BLE001  (any bug of a law ends the run with its name and step)
+            problem = f"update raised {type(error).__name__}: {error}"
+        if problem:
+            series.append(step, t, observation, reference, None)
+            failure = ControllerFailure(step, t, f"{controller.name}.update at step {step} (t = {t} s): {problem}")
+            break
         series.append(step, t, observation, reference, output)
         if step >= last_step:
             break
@@ -113,4 +134,4 @@ def run_in_process(scenario: Scenario, controller: Controller, *,
             diverged_at = simulation.time_s + simulation.period_s
             break
     return RunResult(scenario.name, controller.name, period_ns / 1e9, series.trimmed(), diverged_at,
-                     time.perf_counter() - wall_start)
+                     time.perf_counter() - wall_start, failure)

@@ -1,7 +1,10 @@
 """``quadmanip sweep``: a grid of independent runs on Dask's distributed scheduler.
 
 A grid (scenarios x controllers, optionally x payload masses) expands into one
-task per run. Each task is :func:`quadmanip_bringup.run.run_scenario` in its own
+task per run. A controller is any law spec ``run --controller`` takes; each
+worker resolves it itself, so a ``package.module:ClassName`` must be on the
+workers' ``PYTHONPATH`` (an embedded cluster's workers inherit this
+process's environment) and an entry-point name installed where they run. Each task is :func:`quadmanip_bringup.run.run_scenario` in its own
 directory: in-process by default, the full ROS graph with ``graph=True`` (each
 graph run reserves its own ROS domain with localhost-only discovery, so
 parallel runs cannot hear each other). Tasks run on a ``dask.distributed``
@@ -40,6 +43,7 @@ import datetime
 import json
 import math
 import os
+import re
 import sys
 import time
 import traceback
@@ -52,13 +56,14 @@ matplotlib.use("Agg")  # files only, no display
 import matplotlib.pyplot as plt  # noqa: E402
 
 from quadmanip_control.channels import SETPOINT_CHANNELS
-from quadmanip_control.laws.registry import CONTROLLERS as REGISTERED_CONTROLLERS
+from quadmanip_control.laws.registry import BUILT_IN, ControllerSpecError, controller_class
 from quadmanip_control.reference.scenario import load_scenario
 
+from quadmanip_bringup.arguments import law_spec
 from quadmanip_bringup.metrics import channel_metrics
 from quadmanip_bringup.run import run_scenario, write_metrics
 
-CONTROLLERS = tuple(REGISTERED_CONTROLLERS)  # fbl, dflc, fmrlc
+CONTROLLERS = tuple(BUILT_IN)  # the default grid: fbl, dflc, fmrlc
 METRICS = ("rms", "max_abs", "hold_mean")  # per channel, from metrics.json
 MARKDOWN_CHANNELS = ("X", "Y", "Z", "theta2")  # the channels the payload moves most (README, Fig. 7)
 
@@ -82,8 +87,10 @@ class SweepGrid:
                 raise SweepError(f"grid.{field}: expected a non-empty list, got {values!r}")
             object.__setattr__(self, field, tuple(values))
         for controller in self.controllers:
-            if controller not in CONTROLLERS:
-                raise SweepError(f"grid.controllers: unknown controller {controller!r}; known: {list(CONTROLLERS)}")
+            try:
+                controller_class(controller)  # here, so a bad spec fails before any task; workers resolve it again
+            except ControllerSpecError as error:
+                raise SweepError(f"grid.controllers: {error}") from None
         if self.payload_masses_kg is not None:
             masses = tuple(self.payload_masses_kg)
             if not masses:
@@ -117,7 +124,8 @@ class SweepTask:
     def name(self) -> str:
         stem = os.path.splitext(os.path.basename(self.scenario))[0]
         mass = "" if self.payload_mass_kg is None else f"-m{self.payload_mass_kg * 1000:g}g"
-        return f"{self.index:03d}-{stem}{mass}-{self.controller}"
+        law = re.sub(r"[^A-Za-z0-9_.-]+", "_", self.controller)  # a module:Class spec makes a plain file name
+        return f"{self.index:03d}-{stem}{mass}-{law}"
 
 
 def _scenario_with_mass(scenario_name: str, mass_kg: float, path: str) -> str:
@@ -370,8 +378,8 @@ def write_hold_error_plot(rows: List[dict], path: str) -> Optional[str]:
 def add_sweep_arguments(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
     parser.add_argument("--scenario", "--scenarios", dest="scenarios", nargs="+", default=["payload"],
                         help="scenario names or YAML paths (default payload)")
-    parser.add_argument("--controllers", nargs="+", default=list(CONTROLLERS), choices=CONTROLLERS,
-                        help="controllers (default all three)")
+    parser.add_argument("--controllers", nargs="+", default=list(CONTROLLERS), type=law_spec, metavar="LAW",
+                        help="law specs, as run --controller takes them (default fbl dflc fmrlc)")
     parser.add_argument("--payload-masses", nargs="+", type=float, metavar="KG",
                         help="payload masses in kg set on each scenario's pick (0: no pick); "
                              "default each scenario as written")

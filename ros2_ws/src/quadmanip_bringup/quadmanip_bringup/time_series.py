@@ -5,6 +5,11 @@ metrics and plots read only this, so both paths are analysed the same way.
 A series read from a bag says what the bag misses (``missing``): a step
 whose state is missing still has its row (step and time set, the rest NaN),
 so rows never shift, and metrics are not computed over the gap.
+
+Beside the fixed columns, ``status`` holds what the law reported each step
+(``quadmanip_control.ControllerStatusData``), whatever its names: a column
+``<channel>.error`` and ``<channel>.output`` per control channel and one per
+named diagnostic, NaN where a step reported none.
 """
 
 from __future__ import annotations
@@ -35,20 +40,45 @@ STATE_FIELDS = ("position", "velocity", "euler", "euler_rates", "body_rates", "j
 MISSING_KINDS = ("states", "setpoints", "commands")
 
 
+def status_names(status) -> tuple:
+    """The status column names of one ControllerStatusData, in the order ``status_values`` gives them."""
+    return (*(f"{channel}.error" for channel in status.channels),
+            *(f"{channel}.output" for channel in status.channels), *status.diagnostics)
+
+
+def status_values(status) -> list:
+    channels = status.channels.values()
+    return [*(c.error for c in channels), *(c.output for c in channels), *status.diagnostics.values()]
+
+
 class TimeSeries:
     def __init__(self, capacity: int = 0, columns: Optional[Dict[str, np.ndarray]] = None,
-                 missing: Optional[Dict[str, List[int]]] = None):
+                 missing: Optional[Dict[str, List[int]]] = None, status: Optional[Dict[str, np.ndarray]] = None):
         # steps whose state / setpoint / command the source lacks (a bag with gaps); empty when complete
         self.missing = {kind: sorted((missing or {}).get(kind, ())) for kind in MISSING_KINDS}
         if columns is not None:
             self.columns = {name: np.asarray(columns[name], dtype=float).reshape(len(columns["t"]), width)
                             for name, width in COLUMNS.items()}
             self._length = len(columns["t"])
+            self._status = {name: np.asarray(values, dtype=float).reshape(self._length)
+                            for name, values in (status or {}).items()}
         else:
             # One (capacity, ROW_WIDTH) table, each column a view of its slice: ``append`` writes a row at once.
             self._rows = np.full((capacity, ROW_WIDTH), np.nan)
             self.columns = {name: self._rows[:, start:start + COLUMNS[name]] for name, start in _OFFSETS.items()}
             self._length = 0
+            self._status = {}
+        # appending: the status layout of the last step (its channel and diagnostic names) and its table
+        self._status_keys: Optional[tuple] = None
+        self._status_names: tuple = ()
+        self._status_table: Optional[np.ndarray] = None
+
+    @property
+    def status(self) -> Dict[str, np.ndarray]:
+        """What the law reported per step: name -> column (NaN where a step reported none)."""
+        if self._status_table is not None:  # being appended: the table's columns so far
+            return {name: self._status_table[: self._length, i] for i, name in enumerate(self._status_names)}
+        return {name: column[: self._length] for name, column in self._status.items()}
 
     def __len__(self) -> int:
         return self._length
@@ -79,15 +109,36 @@ class TimeSeries:
                *o.arm_moment, *o.end_effector_position, *reference.position, *reference.velocity]
         if output is not None:
             row += [*output.rotor_speeds, *output.joint_torques, float(output.status.mixer_saturated)]
+            self._append_status(output.status)
         if len(row) not in (ROW_WIDTH, _COMMAND_START):
             raise ValueError(f"time series row: {len(row)} values, expected {ROW_WIDTH} (or {_COMMAND_START} "
                              "without a command): a field has the wrong length")
         self._rows[self._length, :len(row)] = row  # in COLUMNS order; without a command the rest stays NaN
         self._length += 1
 
+    def _append_status(self, status) -> None:
+        """Store the status of the row being appended: one table row while the names stay the same."""
+        keys = (tuple(status.channels), tuple(status.diagnostics))
+        if keys != self._status_keys:  # the first status, or a law that changed what it reports
+            names = status_names(status)
+            capacity = len(self._rows)
+            columns = {**self.status, **{n: None for n in names if n not in self._status_names}}
+            table = np.full((capacity, len(columns)), np.nan)
+            for i, (name, old) in enumerate(columns.items()):
+                if old is not None:
+                    table[: len(old), i] = old
+            self._status_names, self._status_table = tuple(columns), table
+            self._status_index = [self._status_names.index(n) for n in names]
+            self._status_keys = keys
+            self._status_same_order = names == self._status_names
+        if self._status_same_order:
+            self._status_table[self._length, :] = status_values(status)
+        else:
+            self._status_table[self._length, self._status_index] = status_values(status)
+
     def trimmed(self) -> "TimeSeries":
         return TimeSeries(columns={name: column[: self._length] for name, column in self.columns.items()},
-                          missing=self.missing)
+                          missing=self.missing, status=self.status)
 
     def tracked(self) -> np.ndarray:
         """Measured X Y Z psi theta1 theta2, in setpoint channel order, shape (N, 6)."""

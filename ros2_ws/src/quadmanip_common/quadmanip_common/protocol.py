@@ -28,6 +28,9 @@ EXIT_RECORDER_STALLED = 5  # the simulator's watchdog stopped a lockstep run: th
 # inside that means no sample is ever overwritten before the recorder has taken it.
 RECORD_WINDOW_STEPS = 50
 RECORD_REPORT_EVERY_STEPS = 10  # must not exceed the window, or the simulator could wait for a report never sent
+# The per-step topics (one message per step each) whose storage the flow control waits for. A controller
+# that publishes no controller_status (a user's own node may not) runs with the first four only.
+FLOW_TOPICS = ("/clock", "state", "setpoint", "command", "controller_status")
 
 NS_PER_S = 1_000_000_000
 

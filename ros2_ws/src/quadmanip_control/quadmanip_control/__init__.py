@@ -4,6 +4,10 @@ The public API, the one import path a user's own law needs::
 
     from quadmanip_control import Controller, Measurement, Reference, ControlOutput
 
+with what a law is given or may reuse: ``NominalVehicle`` (what
+``from_config`` receives), ``load_nominal_vehicle`` and the control ``Mixer``
+(eqs. (10)-(13), with its declared saturation strategy).
+
 Subpackages, by what they are:
 
 - ``laws``: the control laws (``fbl``, ``dflc``, ``fmrlc``, the shared FLCx/FLCy
@@ -21,6 +25,8 @@ No module outside ``nodes`` imports rclpy.
 from quadmanip_control.channels import SETPOINT_CHANNELS
 from quadmanip_control.interfaces import (ChannelStatus, ControllerStatusData, ControlOutput, Controller, Measurement,
                                           Reference)
+from quadmanip_control.models.mixer import Mixer, MixerResult
+from quadmanip_control.models.vehicle import NominalVehicle, load_nominal_vehicle
 
-__all__ = ["ChannelStatus", "ControlOutput", "Controller", "ControllerStatusData", "Measurement", "Reference",
-           "SETPOINT_CHANNELS"]
+__all__ = ["ChannelStatus", "ControlOutput", "Controller", "ControllerStatusData", "Measurement", "Mixer",
+           "MixerResult", "NominalVehicle", "Reference", "SETPOINT_CHANNELS", "load_nominal_vehicle"]

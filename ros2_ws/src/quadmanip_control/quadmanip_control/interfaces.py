@@ -1,4 +1,4 @@
-"""The one controller interface FBL, DFLC and FMRLC implement.
+"""The one controller interface: FBL, DFLC, FMRLC and any law of a user's implement it.
 
 The controller node and the in-process runner call only what is defined
 here, so a law behaves the same under DDS and in a batch run.
@@ -8,7 +8,10 @@ from __future__ import annotations
 
 import abc
 import dataclasses
-from typing import Mapping, Sequence
+import math
+from typing import Mapping, Optional, Sequence
+
+from quadmanip_control.models.vehicle import NominalVehicle
 
 Vector = Sequence[float]
 
@@ -46,26 +49,28 @@ class Reference:
 
 @dataclasses.dataclass(slots=True)  # slots: built every step, cheaper to create
 class ChannelStatus:
-    """Diagnostics of one control channel (a field is NaN where a law has none)."""
+    """Tracking error and output of one control channel (NaN where a law has none)."""
 
     error: float = float("nan")  # reference minus measurement, channel units
     output: float = float("nan")  # the channel's control output u
-    g_e: float = float("nan")  # FMRLC error gain
-    g_c: float = float("nan")  # FMRLC change-of-error gain
-    reference_model_output: float = float("nan")  # FMRLC y_m
-    y_e: float = float("nan")  # FMRLC y_m - y
-    p: float = float("nan")  # FMRLC knowledge-base modification
 
 
 @dataclasses.dataclass(slots=True)  # slots: built every step, cheaper to create
 class ControllerStatusData:
-    """Per-channel diagnostics plus what the mixer had to do."""
+    """What a law reports of one update; every field may stay at its default.
 
-    channels: Mapping[str, ChannelStatus]  # keyed X Y Z phi theta psi theta1 theta2
+    ``channels`` are the law's control channels by name (FBL, DFLC and FMRLC use
+    X Y Z phi theta psi theta1 theta2), ``diagnostics`` any further named numbers
+    (FMRLC reports ``Z.g_e``, ``Z.y_m`` ...: channel, dot, quantity). Both are
+    recorded, plotted and summarised in metrics.json whatever their names.
+    """
+
+    channels: Mapping[str, ChannelStatus] = dataclasses.field(default_factory=dict)
     mixer_saturated: bool = False
     mixer_action: str = ""  # what the mixer's declared strategy did, "" if feasible
-    requested_wrench: Vector = (float("nan"),) * 4  # T Ta1 Ta2 Ta3 asked of the mixer
+    requested_wrench: Vector = (float("nan"),) * 4  # T Ta1 Ta2 Ta3 asked of the mixer (NaN: no mixer)
     achieved_wrench: Vector = (float("nan"),) * 4  # T Ta1 Ta2 Ta3 of the rotor speeds sent
+    diagnostics: Mapping[str, float] = dataclasses.field(default_factory=dict)  # name -> value
 
 
 @dataclasses.dataclass(slots=True)  # slots: built every step, cheaper to create
@@ -75,19 +80,55 @@ class ControlOutput:
     status: ControllerStatusData
 
 
-class Controller(abc.ABC):
-    """A control law run at a fixed period.
+def output_problem(output) -> Optional[str]:
+    """What is wrong with an ``update``'s answer (None when it is 4 and 2 finite numbers in a ControlOutput)."""
+    if not isinstance(output, ControlOutput):
+        return f"update returned {type(output).__name__}, not a ControlOutput"
+    rotors, joints = output.rotor_speeds, output.joint_torques
+    try:  # the every-step path: one sum is finite only if every term is (or it overflowed: checked below)
+        if len(rotors) == 4 and len(joints) == 2 and math.isfinite(
+                rotors[0] + rotors[1] + rotors[2] + rotors[3] + joints[0] + joints[1]):
+            return None
+    except (TypeError, ValueError):
+        pass
+    for field, size in (("rotor_speeds", 4), ("joint_torques", 2)):
+        values = getattr(output, field)
+        try:
+            numbers = [float(v) for v in values]
+        except (TypeError, ValueError):
+            return f"{field}: expected {size} numbers, got {values!r}"
+        if len(numbers) != size or not all(map(math.isfinite, numbers)):
+            return f"{field}: expected {size} finite numbers, got {numbers}"
+    return "the command's values are too large to add up (beyond 1e308)"
 
-    ``update`` is called once per simulator step, with the state of that step
-    and the setpoint sampled at the same sim time.
+
+class Controller(abc.ABC):
+    """A control law run at a fixed period: the extension point for a law of your own.
+
+    The runner, the controller node and every tool build a law with
+    :meth:`from_config`, call :meth:`reset` before a run, and :meth:`update`
+    once per simulator step with the state of that step and the setpoint
+    sampled at the same sim time. A subclass sets ``name`` (its label in
+    logs, bags and metrics) and implements the three methods; it may read
+    only what ``Measurement`` and ``Reference`` give (never the plant's truth
+    or the payload). docs/YOUR_CONTROLLER.md walks through one.
     """
 
     name: str = "controller"
 
     def __init__(self, period_s: float):
-        if not period_s > 0.0:
-            raise ValueError(f"period_s must be > 0, got {period_s!r}")
+        if not (isinstance(period_s, (int, float)) and math.isfinite(period_s) and period_s > 0.0):
+            raise ValueError(f"period_s must be a finite number > 0, got {period_s!r}")
         self.period_s = float(period_s)
+
+    @classmethod
+    @abc.abstractmethod
+    def from_config(cls, config: Optional[str], vehicle: NominalVehicle, period_s: float) -> "Controller":
+        """Build the law: ``config`` is the path of its own parameter file, or None for its defaults;
+        ``vehicle`` the nominal vehicle it may believe in; ``period_s`` the control period, s.
+
+        A bad file or value raises ``ValueError`` naming the file, the key and the rule.
+        """
 
     @abc.abstractmethod
     def reset(self) -> None:
@@ -95,4 +136,4 @@ class Controller(abc.ABC):
 
     @abc.abstractmethod
     def update(self, measurement: Measurement, reference: Reference) -> ControlOutput:
-        """Compute the command answering ``measurement``."""
+        """Compute the command answering ``measurement``: 4 rotor speeds (rad/s) and 2 joint torques (N m)."""

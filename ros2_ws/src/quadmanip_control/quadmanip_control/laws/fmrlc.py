@@ -30,9 +30,12 @@ from quadmanip_control.laws.dflc_config import load_dflc_config
 from quadmanip_control.laws.fmrlc_config import LEARNING_CHANNELS, load_fmrlc_config
 from quadmanip_control.laws.position_flc import HorizontalPositionFLC
 from quadmanip_control.learning import ChannelBank, FmrlcError, LearningChannel
-from quadmanip_control.learning.layout import N_SETS, OUT_U, STATUS
+from quadmanip_control.learning.layout import N_SETS, OUT_E, OUT_U, STATUS, STATUS_QUANTITIES
 from quadmanip_control.models.mixer import Mixer
 from quadmanip_control.models.vehicle import NominalVehicle, load_nominal_vehicle
+
+# Each learning channel's diagnostics beyond error and output, named "<channel>.<quantity>" (Z.g_e ...).
+DIAGNOSTIC_NAMES = tuple(f"{channel}.{quantity}" for channel in LEARNING_CHANNELS for quantity in STATUS_QUANTITIES)
 
 RULE_FILE_FORMAT = "quadmanip-fmrlc-rule-bases/1"
 
@@ -126,11 +129,14 @@ class FMRLCController(Controller):
         rows[4][OUT_U], rows[5][OUT_U] = tau1, tau2  # the joints report the torque sent
         mixed = self.mixer.speeds_from_wrench(thrust, ta1, ta2, ta3)
         status = {"X": ChannelStatus(e_xb, theta_d), "Y": ChannelStatus(e_yb, phi_d)}
+        diagnostics = []
         for name, row in zip(LEARNING_CHANNELS, rows):
-            status[name] = ChannelStatus(*row)
+            status[name] = ChannelStatus(row[OUT_E], row[OUT_U])
+            diagnostics += row[OUT_U + 1:]
         return ControlOutput(mixed.rotor_speeds, (tau1, tau2),
                              ControllerStatusData(status, mixed.saturated, mixed.action,
-                                                  (thrust, ta1, ta2, ta3), mixed.achieved))
+                                                  (thrust, ta1, ta2, ta3), mixed.achieved,
+                                                  dict(zip(DIAGNOSTIC_NAMES, diagnostics))))
 
     # --- warm start: the learned rule bases, one .npz file per run ---------------------------
 

@@ -2,9 +2,9 @@
 
 A channel keeps its numeric state in one float array (so one kernel argument);
 each part (controller gains, reference model, auto-tuner, modifier) holds a
-view of its slice. The first seven entries are the last step's diagnostics in
-the field order of ``interfaces.ChannelStatus`` (error, output, g_e, g_c,
-y_m, y_e, p), so a row is a ChannelStatus.
+view of its slice. The first seven entries are the last step's diagnostics:
+error, output (a ``interfaces.ChannelStatus``), then g_e, g_c, y_m, y_e, p
+(``STATUS_QUANTITIES``, the law's named diagnostics).
 """
 
 from __future__ import annotations
@@ -21,6 +21,7 @@ OUT_E, OUT_U = 0, 1  # e(k) = r - y, u(k)
 GAINS = slice(2, 4)  # g_e, g_c of the fuzzy controller (the auto-tuner rewrites them)
 OUT_Y_M, OUT_Y_E, OUT_P = 4, 5, 6  # y_m(k), y_e(k), p(k)
 STATUS = slice(0, 7)
+STATUS_QUANTITIES = ("g_e", "g_c", "y_m", "y_e", "p")  # the names of entries 2..6
 OUT_C, OUT_Y_C = 7, 8  # c(k), y_c(k)
 OUTPUTS = (OUT_E, OUT_U, OUT_Y_M, OUT_Y_E, OUT_P, OUT_C, OUT_Y_C)
 REFERENCE = slice(9, 12)  # reference model: started (0/1), y_m(k-1), r(k-1)

@@ -1,4 +1,5 @@
-"""The node shell every control law runs in (fbl_controller, dflc_controller, fmrlc_controller).
+"""The node shell every Python control law runs in: ``controller`` (any law, by its ``law`` parameter)
+and its aliases ``fbl_controller``, ``dflc_controller``, ``fmrlc_controller``.
 
 In: ``state`` (quadmanip_msgs/State), ``setpoint`` (quadmanip_msgs/Setpoint).
 Out: ``command`` (quadmanip_msgs/ActuatorCommand) answering the state's step,
@@ -10,7 +11,10 @@ two messages. A re-sent state already answered gets the same command again
 (the law is not run twice). If the setpoint of a waiting state has not come
 within ``setpoint_timeout_s`` wall seconds, or a setpoint is invalid, the
 last valid setpoint is held, with a warning; before any valid setpoint the
-vehicle is held where it was first seen.
+vehicle is held where it was first seen. A law whose ``update`` raises gets
+the error logged (with its traceback, once) and that step is not answered; a
+command that is not finite is logged and sent as it is, for the simulator's
+validation to refuse: either way the run stops, naming this node.
 """
 
 from __future__ import annotations
@@ -18,6 +22,7 @@ from __future__ import annotations
 import math
 import random
 import time
+import traceback
 from typing import Callable, Dict, Optional
 
 from quadmanip_msgs.msg import ActuatorCommand, ControllerStatus, Setpoint, State
@@ -30,15 +35,17 @@ from quadmanip_common.node_runtime import PublishCounts, run_node
 from quadmanip_common.protocol import DEFAULT_PERIOD_S, time_ns_from_stamp
 from quadmanip_common.qos import STREAM_QOS
 from quadmanip_common.wire import COMMAND, CONTROLLER_STATUS, SETPOINT, STATE, CdrError
-from quadmanip_control.interfaces import Controller, ControlOutput, Measurement, Reference
-from quadmanip_control.laws.registry import make_controller, warm_up
+from quadmanip_control.interfaces import Controller, ControlOutput, Measurement, Reference, output_problem
+from quadmanip_control.laws.registry import ControllerSpecError, make_controller, warm_up
 from quadmanip_control.models.vehicle import load_nominal_vehicle
+
 WARN_THROTTLE_S = 1.0
 _MEASURED_FIELDS = ("position", "velocity", "euler", "euler_rates", "body_rates", "joint_position", "joint_velocity")
 _SETPOINT_FIELDS = ("position", "velocity", "acceleration", "jerk", "snap")
 
 # A factory builds the law from (config path or None, NominalVehicle, period_s).
 ControllerFactory = Callable[[Optional[str], object, float], Controller]
+GENERIC_NODE_NAME = "controller"
 
 
 def time_of(stamp) -> float:
@@ -91,31 +98,44 @@ def status_value(header, step: int, controller: str, output: ControlOutput):
     channels = list(status.channels.values())
     return CONTROLLER_STATUS.value_type(
         header=header, step=step, controller=controller, channels=tuple(status.channels),
-        error=[c.error for c in channels], output=[c.output for c in channels],
-        g_e=[c.g_e for c in channels], g_c=[c.g_c for c in channels],
-        reference_model_output=[c.reference_model_output for c in channels],
-        y_e=[c.y_e for c in channels], p=[c.p for c in channels],
+        error=[float(c.error) for c in channels], output=[float(c.output) for c in channels],
+        diagnostic_names=tuple(status.diagnostics), diagnostic_values=[float(v) for v in status.diagnostics.values()],
         requested_wrench=tuple(map(float, status.requested_wrench)),
         achieved_wrench=tuple(map(float, status.achieved_wrench)),
-        mixer_saturated=bool(status.mixer_saturated), mixer_action=status.mixer_action)
+        mixer_saturated=bool(status.mixer_saturated), mixer_action=str(status.mixer_action))
 
 
 class ControllerNode(Node):
-    def __init__(self, law_name: str, factory: ControllerFactory):
-        super().__init__(f"{law_name}_controller")
+    """Runs one law; ``law_name`` None (the generic executable) takes the law from the ``law`` parameter."""
+
+    def __init__(self, law_name: Optional[str], factory: Optional[ControllerFactory] = None):
+        super().__init__(f"{law_name}_controller" if law_name else GENERIC_NODE_NAME)
         try:
+            if law_name is None:
+                law_name = self.declare_parameter("law", "", ParameterDescriptor(
+                    description="the law: a built-in name (fbl, dflc, fmrlc), a name registered in the entry-point "
+                                "group quadmanip.controllers, or package.module:ClassName", read_only=True)).value
+                if not law_name:
+                    raise ValueError("parameter law: required: a built-in name (fbl, dflc, fmrlc), an entry-point "
+                                     "name, or package.module:ClassName")
             config, vehicle_config, period_s, fault_seed = self.declare_parameters_checked(law_name)
         except (InvalidParameterTypeException, InvalidParameterValueException) as error:
             raise ValueError(f"parameter of the wrong type or value: {error}") from None
+        factory = factory or (lambda config_path, vehicle, period: make_controller(law_name, config_path, vehicle,
+                                                                                   period))
         self.published = PublishCounts()
-        self.controller = factory(config or None, load_nominal_vehicle(vehicle_config or None), period_s)
+        try:
+            self.controller = factory(config or None, load_nominal_vehicle(vehicle_config or None), period_s)
+        except ControllerSpecError as error:
+            raise ValueError(f"parameter law: {error}") from None
         warm_up(self.controller)
+        self.update_failures = 0
         self._setup(fault_seed, period_s)
 
     def declare_parameters_checked(self, law_name: str):
         """Declare every parameter; a wrong type raises rclpy's exception (turned into a ValueError above)."""
         config = self.declare_parameter("config", "", ParameterDescriptor(
-            description=f"path of the {law_name} gains YAML; empty = the installed config/{law_name}.yaml")).value
+            description=f"path of the {law_name} law's parameter YAML; empty = the law's default file")).value
         vehicle_config = self.declare_parameter("vehicle_config", "", ParameterDescriptor(
             description="path of the nominal vehicle YAML; empty = the installed config/nominal_vehicle.yaml")).value
         period_s = self.declare_parameter("period_s", DEFAULT_PERIOD_S, ParameterDescriptor(
@@ -247,7 +267,19 @@ class ControllerNode(Node):
             self.held_reference = reference_from_setpoint(setpoint)
         elif self.held_reference is None:
             self.held_reference = hold_reference(measurement)
-        output = self.controller.update(measurement, self.held_reference)
+        try:
+            output = self.controller.update(measurement, self.held_reference)
+        except Exception as error:  # noqa: BLE001  (a law's bug: logged, the step stays unanswered, the node lives)
+            self.update_failures += 1
+            detail = traceback.format_exc() if self.update_failures == 1 else f"{type(error).__name__}: {error}"
+            self.get_logger().error(f"{self.controller.name}.update raised at step {step} (t = {measurement.t} s), "
+                                    f"no command sent ({self.update_failures} so far): {detail}",
+                                    throttle_duration_sec=WARN_THROTTLE_S)
+            return
+        problem = output_problem(output)
+        if problem:
+            self.get_logger().error(f"{self.controller.name}.update at step {step}: {problem}; sent as it is, for the "
+                                    "simulator to refuse", throttle_duration_sec=WARN_THROTTLE_S)
         command = command_value(state.header, step, self.controller.name, output)
         sent = self.send_command(command)
         self.published.publish(self.status_pub, CONTROLLER_STATUS.encode(
@@ -258,24 +290,24 @@ class ControllerNode(Node):
                 del buffer[old]
 
 
-def run(law_name: str, factory: ControllerFactory) -> None:
+def run(law_name: Optional[str], factory: Optional[ControllerFactory] = None) -> None:
     """main() of a controller executable."""
-    run_node(f"{law_name}_controller", lambda: ControllerNode(law_name, factory),
+    run_node(f"{law_name}_controller" if law_name else GENERIC_NODE_NAME, lambda: ControllerNode(law_name, factory),
              at_exit=lambda node: node.published.write(node.stats_file))
 
 
-def run_law(name: str) -> None:
-    """main() of the executable of a built-in law: ``<name>_controller``."""
-    run(name, lambda config, vehicle, period_s: make_controller(name, config, vehicle, period_s))
+def main() -> None:
+    """The generic ``controller`` executable: the law is its ``law`` parameter."""
+    run(None)
 
 
 def fbl_main() -> None:
-    run_law("fbl")
+    run("fbl")
 
 
 def dflc_main() -> None:
-    run_law("dflc")
+    run("dflc")
 
 
 def fmrlc_main() -> None:
-    run_law("fmrlc")
+    run("fmrlc")

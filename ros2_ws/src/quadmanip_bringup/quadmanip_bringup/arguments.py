@@ -1,0 +1,54 @@
+"""Argument types of the command line: each checks one option's value and says what it expects.
+
+argparse turns an ``ArgumentTypeError`` into one line naming the option, and exit code 2, before anything starts.
+"""
+
+from __future__ import annotations
+
+import argparse
+from typing import Tuple
+
+from quadmanip_control.laws.registry import ControllerSpecError, controller_class
+
+
+def law_spec(text: str) -> str:
+    """A law spec (built-in name, entry-point name or package.module:ClassName) whose class imports and implements
+    the Controller interface."""
+    try:
+        controller_class(text)
+    except ControllerSpecError as error:
+        raise argparse.ArgumentTypeError(str(error)) from None
+    return text
+
+
+def parse_kill(text: str) -> Tuple[str, float]:
+    """``NODE@T`` -> (executable, sim s); NODE is an executable name (simulator, trajectory, dflc_controller...)."""
+    node, sep, when = text.rpartition("@")
+    try:
+        time_s = float(when)
+    except ValueError:
+        time_s = float("nan")
+    if not sep or not node or not (time_s >= 0.0):
+        raise argparse.ArgumentTypeError(f"--kill: expected NODE@T with T a sim time >= 0 s, got {text!r}")
+    return node, time_s
+
+
+def fraction(text: str) -> float:
+    value = float(text)
+    if not 0.0 <= value <= 1.0:
+        raise argparse.ArgumentTypeError(f"--drop-commands: must be a fraction in [0, 1], got {text}")
+    return value
+
+
+def non_negative_seconds(text: str) -> float:
+    value = float(text)
+    if not value >= 0.0 or value == float("inf"):
+        raise argparse.ArgumentTypeError(f"--command-delay: must be a finite number of seconds >= 0, got {text}")
+    return value
+
+
+def recorder_delay(text: str) -> float:
+    value = float(text)
+    if not 0.0 <= value < 10.0:
+        raise argparse.ArgumentTypeError(f"--recorder-delay: must be in [0, 10) s, got {text}")
+    return value

@@ -1,0 +1,62 @@
+"""A user's law in the run API and on the command line: status of any names, and failures named."""
+
+import json
+import os
+
+import numpy as np
+import pytest
+
+from quadmanip_bringup.cli import main
+from quadmanip_bringup.run import RunFailed, run_scenario
+
+SUPPORT = os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))), "support")
+
+
+@pytest.fixture
+def faulty_laws_on_path(monkeypatch):
+    monkeypatch.syspath_prepend(SUPPORT)
+
+
+@pytest.mark.parametrize("law, message", [
+    ("faulty_laws:RaisingLaw", "raising_law.update at step 250 (t = 0.5 s): update raised ZeroDivisionError: "
+                               "the law divided by zero"),
+    ("faulty_laws:NanLaw", "nan_law.update at step 250 (t = 0.5 s): rotor_speeds: expected 4 finite numbers, "
+                           "got [nan, nan, nan, nan]"),
+])
+def test_a_law_that_raises_or_answers_nan_ends_the_run_named(faulty_laws_on_path, tmp_path, law, message):
+    with pytest.raises(RunFailed) as failed:
+        run_scenario("hover", law, str(tmp_path), in_process=True, duration_s=1.0, quiet=True, plots=False)
+    failure = failed.value.failure
+    assert failure["kind"] == "controller_error" and failure["node"] == f"law {law}"
+    assert failure["sim_time_s"] == 0.5 and failure["message"] == message
+    metrics = json.loads((tmp_path / "metrics.json").read_text())
+    assert metrics["failure"] == failure and metrics["sim_time_s"] == 0.5  # the states up to the failure
+
+
+def test_status_of_any_names_is_kept_summarised_and_plotted(tmp_path):
+    outcome = run_scenario("hover", "fmrlc", str(tmp_path), in_process=True, duration_s=0.2, quiet=True)
+    status = outcome.series.status
+    assert {"X.error", "Z.output", "Z.g_e", "theta2.p"} <= set(status)
+    assert all(len(column) == len(outcome.series) for column in status.values())
+    assert np.all(np.isfinite(status["Z.g_e"][:-1]))  # the last state (the run's end) is answered too
+    summary = outcome.metrics["controller_status"]["Z.g_e"]
+    assert summary["min"] <= summary["mean"] <= summary["max"] and summary["final"] == status["Z.g_e"][-1]
+    assert (tmp_path / "controller_status.png").stat().st_size > 10_000
+
+
+@pytest.mark.parametrize("argv, expected", [
+    (["--controller", "pid"], "not a built-in law"),
+    (["--controller", "no_such_package.laws:Law"], "cannot import module 'no_such_package.laws'"),
+    ([], "give one of --controller LAW or --controller-exe COMMAND"),
+    (["--controller", "dflc", "--controller-exe", "/bin/true"], "give one of --controller LAW or --controller-exe"),
+])
+def test_the_command_line_refuses_a_bad_controller_before_anything_starts(tmp_path, capsys, argv, expected):
+    with pytest.raises(SystemExit) as exit_:
+        main(["run", "--scenario", "hover", "--out", str(tmp_path / "out"), *argv])
+    assert exit_.value.code == 2 and expected in capsys.readouterr().err
+    assert not (tmp_path / "out").exists()
+
+
+def test_a_controller_command_cannot_run_in_process(tmp_path):
+    with pytest.raises(ValueError, match="a controller command runs as a node: it needs the graph"):
+        run_scenario("hover", None, str(tmp_path), in_process=True, controller_command=["/bin/true"])
