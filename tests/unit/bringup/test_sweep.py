@@ -97,3 +97,13 @@ def test_parallel_graph_runs_do_not_cross_talk(tmp_path):
     assert _metrics_only(graph) == _metrics_only(in_process)
     assert graph[0]["Z_hold_mean"] != graph[1]["Z_hold_mean"]
     assert os.path.isfile(tmp_path / "graph" / "000-short_pick-m200g-dflc" / "bag" / "metadata.yaml")
+
+
+def test_a_users_law_runs_on_two_workers_by_module_class_and_by_entry_point(tmp_path):
+    spec = "quadmanip_examples.cascaded_pd:CascadedPD"
+    rows = run_sweep(SweepGrid([_write(tmp_path, SHORT)], [spec, "cascaded_pd"], [0.1]), str(tmp_path), n_workers=2)
+    assert [r["controller"] for r in rows] == [spec, "cascaded_pd"]
+    assert all(r["stable"] and r["error"] is None for r in rows)
+    assert {k: v for k, v in rows[0].items() if k not in (*TIMING, "controller", "index")} == \
+        {k: v for k, v in rows[1].items() if k not in (*TIMING, "controller", "index")}  # the same law either way
+    assert os.path.isfile(tmp_path / "000-short_pick-m100g-quadmanip_examples.cascaded_pd_CascadedPD" / "metrics.json")
