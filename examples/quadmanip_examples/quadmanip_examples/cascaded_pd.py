@@ -102,6 +102,11 @@ CHANNELS = ("X", "Y", "Z", "phi", "theta", "psi", "theta1", "theta2")
 _TWO_PI = 2.0 * math.pi
 
 
+def _clamped(value: float, limit: float) -> float:
+    """``value`` within [-limit, limit] (the integrators' anti-windup and the torque limits)."""
+    return limit if value > limit else (-limit if value < -limit else value)
+
+
 def default_config_path() -> str:
     """The installed share/quadmanip_examples/config/cascaded_pd.yaml, else the one beside the source tree
     (the package run from PYTHONPATH, not installed)."""
@@ -240,9 +245,7 @@ class CascadedPD(Controller):
         ex, ey, ez = rp[0] - px, rp[1] - py, rp[2] - pz
         ax = ra[0] + self.kp_xy * ex + self.kd_xy * (rv[0] - vx)
         ay = ra[1] + self.kp_xy * ey + self.kd_xy * (rv[1] - vy)
-        lim = self.iz_max
-        i_z = self._i_z + ez * dt
-        i_z = lim if i_z > lim else (-lim if i_z < -lim else i_z)
+        i_z = _clamped(self._i_z + ez * dt, self.iz_max)
         az = ra[2] + self.kp_z * ez + self.kd_z * (rv[2] - vz) + self.ki_z * i_z
         a_z = g + az
         if a_z < self.min_az:
@@ -274,18 +277,13 @@ class CascadedPD(Controller):
         g1 = g * cth * s_a * (0.5 * m1 * l1 + m2 * reach2)
         g2 = g * m2 * 0.5 * l2 * (c2 * sth + s2 * cth * c_a)
         e1, e2 = rp[4] - q1, rp[5] - q2
-        lim = self.i1_max
-        i_1 = self._i_1 + e1 * dt
-        i_1 = lim if i_1 > lim else (-lim if i_1 < -lim else i_1)
-        lim = self.i2_max
-        i_2 = self._i_2 + e2 * dt
-        i_2 = lim if i_2 > lim else (-lim if i_2 < -lim else i_2)
+        i_1 = _clamped(self._i_1 + e1 * dt, self.i1_max)
+        i_2 = _clamped(self._i_2 + e2 * dt, self.i2_max)
         kp_j, kd_j, ki_j = self.kp_j, self.kd_j, self.ki_j
         tau1 = self.M1 * (ra[4] + kp_j * e1 + kd_j * (rv[4] - dq1) + ki_j * i_1) + g1
         tau2 = self.M2 * (ra[5] + kp_j * e2 + kd_j * (rv[5] - dq2) + ki_j * i_2) + g2
         lim1, lim2 = self.tau_limit
-        tau1 = lim1 if tau1 > lim1 else (-lim1 if tau1 < -lim1 else tau1)
-        tau2 = lim2 if tau2 > lim2 else (-lim2 if tau2 < -lim2 else tau2)
+        tau1, tau2 = _clamped(tau1, lim1), _clamped(tau2, lim2)
 
         # 4. Attitude loop with the arm's feed-forward moment (body axes).
         gbx, gby, gbz = g * sth, -g * cth * sphi, -g * cth * cphi  # gravity in body axes
@@ -297,12 +295,8 @@ class CascadedPD(Controller):
         f3 = -(-m1 * r1y * gbx + m2 * (r2x * gby - r2y * gbx))
         e_phi, e_theta = phi_d - phi, theta_d - theta
         e_psi = math.remainder(rp[3] - psi, _TWO_PI)
-        lim = self.iphi_max
-        i_phi = self._i_phi + e_phi * dt
-        i_phi = lim if i_phi > lim else (-lim if i_phi < -lim else i_phi)
-        lim = self.itheta_max
-        i_theta = self._i_theta + e_theta * dt
-        i_theta = lim if i_theta > lim else (-lim if i_theta < -lim else i_theta)
+        i_phi = _clamped(self._i_phi + e_phi * dt, self.iphi_max)
+        i_theta = _clamped(self._i_theta + e_theta * dt, self.itheta_max)
         kp_t, kd_t, ki_t = self.kp_t, self.kd_t, self.ki_t
         ta1 = self.ix * (kp_t * e_phi + kd_t * (dphi_d - dphi) + ki_t * i_phi) + f1
         ta2 = self.iy * (kp_t * e_theta + kd_t * (dtheta_d - dtheta) + ki_t * i_theta) + f2

@@ -42,6 +42,7 @@ from rosgraph_msgs.msg import Clock
 from quadmanip_common.protocol import (DEFAULT_PUBLISH_RATE_HZ, EXIT_LOCKSTEP_TIMEOUT, EXIT_RECORDER_STALLED,
                                        EXIT_VEHICLE_LOST, FLOW_TOPICS, RECORD_WINDOW_STEPS)
 from quadmanip_common.qos import LATCHED_STATUS_QOS, MONITOR_CLOCK_QOS
+from quadmanip_control.laws.registry import controller_class
 from quadmanip_control.reference.scenario import load_scenario
 
 from quadmanip_bringup.controller_discovery import wait_for_controller
@@ -136,6 +137,7 @@ def _run_graph_in_domain(config: GraphRunConfig, domain_id: int,
     if config.controller_command:
         executable, law_parameters = os.path.basename(config.controller_command[0]), {}
     else:
+        controller_class(config.controller)  # a bad spec is refused here, before any process starts
         executable, law_parameters = controller_executable(config.controller)
         executable = config.controller_executable or executable
     os.makedirs(config.out_dir, exist_ok=True)
