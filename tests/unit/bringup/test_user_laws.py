@@ -60,3 +60,26 @@ def test_the_command_line_refuses_a_bad_controller_before_anything_starts(tmp_pa
 def test_a_controller_command_cannot_run_in_process(tmp_path):
     with pytest.raises(ValueError, match="a controller command runs as a node: it needs the graph"):
         run_scenario("hover", None, str(tmp_path), in_process=True, controller_command=["/bin/true"])
+
+
+def test_status_columns_stay_aligned_when_a_law_changes_its_names():
+    from types import SimpleNamespace
+
+    from quadmanip_bringup.time_series import TimeSeries
+    from quadmanip_control import ControllerStatusData, ControlOutput
+
+    zeros = lambda n: (0.0,) * n  # noqa: E731
+    observation = SimpleNamespace(position=zeros(3), velocity=zeros(3), euler=zeros(3), euler_rates=zeros(3),
+                                  body_rates=zeros(3), joint_position=zeros(2), joint_velocity=zeros(2),
+                                  rotor_speeds=zeros(4), joint_torques=zeros(2), payload_mass=0.0,
+                                  arm_force=zeros(3), arm_moment=zeros(3), end_effector_position=zeros(3))
+    reference = SimpleNamespace(position=zeros(6), velocity=zeros(6))
+    series = TimeSeries(capacity=5)
+    reported = [{"a": 1.0}, {"a": 2.0, "b": 3.0}, {"b": 4.0, "a": 5.0}, None, {"a": 6.0}]
+    for step, diagnostics in enumerate(reported):
+        output = None if diagnostics is None else ControlOutput(zeros(4), zeros(2),
+                                                                ControllerStatusData(diagnostics=diagnostics))
+        series.append(step, step * 0.002, observation, reference, output)
+    status = series.trimmed().status
+    assert np.array_equal(status["a"], [1.0, 2.0, 5.0, np.nan, 6.0], equal_nan=True)
+    assert np.array_equal(status["b"], [np.nan, 3.0, 4.0, np.nan, np.nan], equal_nan=True)

@@ -69,8 +69,10 @@ class TimeSeries:
             self._length = 0
             self._status = {}
         # appending: the status layout of the last step (its channel and diagnostic names) and its table
-        self._status_keys: Optional[tuple] = None
-        self._status_names: tuple = ()
+        self._status_channels: Optional[tuple] = None
+        self._status_diagnostics: Optional[tuple] = None
+        self._status_names: tuple = ()  # the table's columns
+        self._status_index: Optional[list] = None  # the table columns of the last layout's values (None: in order)
         self._status_table: Optional[np.ndarray] = None
 
     @property
@@ -118,23 +120,27 @@ class TimeSeries:
 
     def _append_status(self, status) -> None:
         """Store the status of the row being appended: one table row while the names stay the same."""
-        keys = (tuple(status.channels), tuple(status.diagnostics))
-        if keys != self._status_keys:  # the first status, or a law that changed what it reports
-            names = status_names(status)
-            capacity = len(self._rows)
-            columns = {**self.status, **{n: None for n in names if n not in self._status_names}}
-            table = np.full((capacity, len(columns)), np.nan)
-            for i, (name, old) in enumerate(columns.items()):
-                if old is not None:
-                    table[: len(old), i] = old
-            self._status_names, self._status_table = tuple(columns), table
-            self._status_index = [self._status_names.index(n) for n in names]
-            self._status_keys = keys
-            self._status_same_order = names == self._status_names
-        if self._status_same_order:
-            self._status_table[self._length, :] = status_values(status)
+        channels, diagnostics = status.channels, status.diagnostics
+        if tuple(channels) != self._status_channels or tuple(diagnostics) != self._status_diagnostics:
+            self._new_status_layout(status)  # the first status, or a law that changed what it reports
+        values = [c.error for c in channels.values()]
+        values += [c.output for c in channels.values()]
+        values += diagnostics.values()
+        if self._status_index is None:
+            self._status_table[self._length] = values
         else:
-            self._status_table[self._length, self._status_index] = status_values(status)
+            self._status_table[self._length, self._status_index] = values
+
+    def _new_status_layout(self, status) -> None:
+        names = status_names(status)
+        columns = {**self.status, **{n: None for n in names if n not in self._status_names}}
+        table = np.full((len(self._rows), len(columns)), np.nan)
+        for i, old in enumerate(columns.values()):
+            if old is not None:
+                table[: len(old), i] = old
+        self._status_names, self._status_table = tuple(columns), table
+        self._status_index = None if names == self._status_names else [self._status_names.index(n) for n in names]
+        self._status_channels, self._status_diagnostics = tuple(status.channels), tuple(status.diagnostics)
 
     def trimmed(self) -> "TimeSeries":
         return TimeSeries(columns={name: column[: self._length] for name, column in self.columns.items()},
