@@ -83,3 +83,24 @@ def test_status_columns_stay_aligned_when_a_law_changes_its_names():
     status = series.trimmed().status
     assert np.array_equal(status["a"], [1.0, 2.0, 5.0, np.nan, 6.0], equal_nan=True)
     assert np.array_equal(status["b"], [np.nan, 3.0, 4.0, np.nan, np.nan], equal_nan=True)
+
+
+def test_the_bench_takes_any_law_spec_and_refuses_a_bad_one():
+    from quadmanip_bringup.bench import BenchSettings
+
+    settings = BenchSettings(controllers=("cascaded_pd", "quadmanip_examples.cascaded_pd:CascadedPD"))
+    assert settings.controllers == ("cascaded_pd", "quadmanip_examples.cascaded_pd:CascadedPD")
+    with pytest.raises(ValueError, match="controllers: controller 'pid': not a built-in law"):
+        BenchSettings(controllers=("pid",))
+
+
+@pytest.mark.parametrize("spec", ["cascaded_pd", "quadmanip_examples.cascaded_pd:CascadedPD"])
+@pytest.mark.parametrize("scenario, duration_s", [("hover", 5.0), ("payload", 25.0)])
+def test_the_example_flies_in_process_by_entry_point_and_by_module_class(tmp_path, spec, scenario, duration_s):
+    outcome = run_scenario(scenario, spec, str(tmp_path), in_process=True, duration_s=duration_s, quiet=True,
+                           plots=False)
+    assert outcome.metrics["stable"] and outcome.metrics["controller"] == "cascaded_pd"
+    assert outcome.metrics["law"] == spec and outcome.metrics["sim_time_s"] == duration_s
+    series = outcome.series
+    settled = (series.t >= 2.0) if scenario == "hover" else ((series.t >= 12.0) & (series.t <= 20.0))
+    assert np.max(np.abs(series.tracking_error()[settled])) < 2e-3
