@@ -222,6 +222,10 @@ class CascadedPD(Controller):
         return limit / (ki * inertia) if ki > 0.0 else 0.0
 
     @classmethod
+    def config_files(cls, config: Optional[str]) -> list:
+        return [config or default_config_path()]
+
+    @classmethod
     def from_config(cls, config: Optional[str], vehicle: NominalVehicle, period_s: float) -> "CascadedPD":
         """Gains from ``config`` (None: the package's config/cascaded_pd.yaml) on the nominal ``vehicle``."""
         path = config or default_config_path()

@@ -8,6 +8,12 @@ the series' ``missing`` lists it, with the states that lack their setpoint or
 their command (the last state excepted: the run ended there). Each
 ControllerStatus's channels and named diagnostics become the series'
 ``status`` columns, whatever their names.
+
+Messages are decoded with the definitions the bag itself carries, so a bag
+recorded before a message changed still reads: a ControllerStatus of the
+earlier, FMRLC-shaped layout (per-channel ``g_e``, ``g_c``,
+``reference_model_output``, ``y_e``, ``p``) gives the same named columns
+(``Z.g_e``, ``Z.y_m`` ...) as today's named diagnostics.
 """
 
 from __future__ import annotations
@@ -18,6 +24,7 @@ from typing import Dict, Tuple
 
 import numpy as np
 from rosbags.rosbag2 import Reader
+from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
 from quadmanip_common.protocol import time_ns_from_stamp
 
@@ -33,13 +40,13 @@ def read_bag(bag_dir: str) -> Tuple[TimeSeries, Dict[str, int], Dict[str, str]]:
     """(time series, messages per topic, topic -> type) of the bag at ``bag_dir``."""
     if not os.path.isfile(os.path.join(bag_dir, "metadata.yaml")):
         raise BagError(f"{bag_dir}: not a rosbag2 bag (no metadata.yaml)")
-    typestore = quadmanip_typestore()
     states, setpoints, commands, statuses = {}, {}, {}, {}
     counts: Dict[str, int] = collections.Counter()
     types: Dict[str, str] = {}
     by_kind = {"quadmanip_msgs/msg/State": states, "quadmanip_msgs/msg/Setpoint": setpoints,
                "quadmanip_msgs/msg/ActuatorCommand": commands, "quadmanip_msgs/msg/ControllerStatus": statuses}
     with Reader(bag_dir) as reader:
+        typestore = _typestore_of(reader.connections)
         for connection in reader.connections:
             types[connection.topic] = connection.msgtype
         for connection, _timestamp, raw in reader.messages():
@@ -76,6 +83,26 @@ def read_bag(bag_dir: str) -> Tuple[TimeSeries, Dict[str, int], Dict[str, str]]:
     return TimeSeries(columns=columns, missing=missing, status=_status_columns(statuses, last + 1)), dict(counts), types
 
 
+# the earlier ControllerStatus layout's per-channel arrays, and the names today's FMRLC gives them
+EARLIER_STATUS_FIELDS = {"g_e": "g_e", "g_c": "g_c", "reference_model_output": "y_m", "y_e": "y_e", "p": "p"}
+
+
+def _typestore_of(connections):
+    """A typestore of the bag's own quadmanip_msgs definitions (today's installed ones where it has none)."""
+    own = {c.msgtype: c.msgdef.data for c in connections
+           if c.msgtype.startswith("quadmanip_msgs/") and c.msgdef is not None and c.msgdef.data}
+    installed = quadmanip_typestore()
+    if all(text.strip() == installed.generate_msgdef(name, ros_version=2)[0].strip() for name, text in own.items()):
+        return installed
+    typestore = get_typestore(Stores.ROS2_JAZZY)
+    types = {}
+    for name in installed.types:
+        if name.startswith("quadmanip_msgs/"):
+            types.update(get_types_from_msg(own.get(name) or installed.generate_msgdef(name, ros_version=2)[0], name))
+    typestore.register({name: definition for name, definition in types.items() if name.startswith("quadmanip_msgs/")})
+    return typestore
+
+
 def _status_columns(statuses, rows: int) -> Dict[str, np.ndarray]:
     """name -> column of every channel's error and output and every named diagnostic (NaN where absent)."""
     table: Dict[str, np.ndarray] = {}
@@ -83,8 +110,13 @@ def _status_columns(statuses, rows: int) -> Dict[str, np.ndarray]:
         if step >= rows:
             continue
         names = [*(f"{c}.error" for c in status.channels), *(f"{c}.output" for c in status.channels),
-                 *status.diagnostic_names]
-        values = [*status.error, *status.output, *status.diagnostic_values]
+                 *getattr(status, "diagnostic_names", ())]
+        values = [*status.error, *status.output, *getattr(status, "diagnostic_values", ())]
+        for field, quantity in EARLIER_STATUS_FIELDS.items():  # an earlier bag's layout
+            if hasattr(status, field):
+                pairs = [(f"{c}.{quantity}", v) for c, v in zip(status.channels, getattr(status, field))]
+                names += [n for n, v in pairs if np.isfinite(v)]
+                values += [v for _n, v in pairs if np.isfinite(v)]
         for name, value in zip(names, values):
             column = table.get(name)
             if column is None:

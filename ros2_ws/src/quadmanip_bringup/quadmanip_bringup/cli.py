@@ -4,7 +4,7 @@
                 [--mode lockstep|realtime] [--out DIR] [--duration S] [--real-time-factor F] [--in-process]
                 [--tolerate-loss] [--drop-commands P] [--command-delay S] [--kill NODE@T] [--recorder-delay S]
                 (the last four: test-only fault injection; --controller-exe takes the rest of the line)
-  quadmanip plot BAG [--out DIR] [--scenario NAME|PATH] [--controller NAME]
+  quadmanip plot BAG [--out DIR] [--scenario NAME|PATH] [--controller NAME]  (default: what the bag ran)
   quadmanip reproduce [--out DIR] [--in-process]
   quadmanip bench [--json FILE] [--out DIR] [--controllers LAW ...] [--quick]
   quadmanip sweep [--scenarios ...] [--controllers ...] [--payload-masses KG ...] [--graph]
@@ -24,6 +24,8 @@ import json
 import os
 import signal
 import sys
+from typing import Optional, Tuple
+
 from quadmanip_control.laws.registry import known_names
 from quadmanip_control.reference.scenario import load_scenario
 
@@ -33,6 +35,7 @@ from quadmanip_bringup.bench import QUICK, BenchSettings, format_report, run_ben
 from quadmanip_bringup.graph import GraphRunError
 from quadmanip_bringup.metrics import run_metrics
 from quadmanip_bringup.plots import write_run_plots
+from quadmanip_bringup.provenance import ProvenanceMissing, bag_provenance
 from quadmanip_bringup.reproduce import reproduce
 from quadmanip_bringup.run import FaultInjection, RunFailed, event_times, run_scenario, write_metrics
 from quadmanip_bringup.sweep import add_sweep_arguments
@@ -80,15 +83,28 @@ def _print_loss(loss: dict, stream) -> None:
           file=stream)
 
 
+def what_the_bag_ran(args) -> Tuple[object, str, Optional[float]]:
+    """(scenario, controller label, duration) of ``args.bag``: from its provenance, or from --scenario and
+    --controller, which also override it; neither is an error that says so."""
+    try:
+        provenance = bag_provenance(args.bag)
+    except ProvenanceMissing:
+        if args.scenario is None or args.controller is None:
+            raise
+        return load_scenario(args.scenario), args.controller, None
+    scenario = load_scenario(args.scenario) if args.scenario else provenance.scenario()
+    return scenario, args.controller or provenance.controller, provenance.duration_s
+
+
 def command_plot(args) -> int:
     series, counts, _types = read_bag(args.bag)
+    scenario, controller, duration_s = what_the_bag_ran(args)
     out_dir = args.out or os.path.join(os.path.dirname(os.path.abspath(args.bag)), "replot")
-    scenario = load_scenario(args.scenario)
-    metrics = run_metrics(series, scenario, args.controller, "bag", wall_time_s=0.0,
-                          messages={topic: {"recorded": n} for topic, n in counts.items()})
+    metrics = run_metrics(series, scenario, controller, "bag", wall_time_s=0.0,
+                          messages={topic: {"recorded": n} for topic, n in counts.items()}, duration_s=duration_s)
     os.makedirs(out_dir, exist_ok=True)
     write_metrics(metrics, out_dir)
-    files = write_run_plots(series, out_dir, args.controller.upper(), f"{scenario.name} — {args.controller.upper()}",
+    files = write_run_plots(series, out_dir, controller.upper(), f"{scenario.name} — {controller.upper()}",
                             event_times(scenario))
     print(f"{len(series)} steps read from {args.bag}; wrote {', '.join(files)} and metrics.json")
     if not series.complete:
@@ -154,8 +170,9 @@ def main(argv=None) -> int:
     plot = sub.add_parser("plot", help="recreate plots and metrics from a recorded bag")
     plot.add_argument("bag", help="bag directory (the one holding metadata.yaml)")
     plot.add_argument("--out", help="output directory (default: <bag>/../replot)")
-    plot.add_argument("--scenario", default="payload", help="scenario the bag ran (for the reference events)")
-    plot.add_argument("--controller", default="controller", help="label for the plots")
+    plot.add_argument("--scenario", help="scenario the bag ran (default: the one it carries; needed for a bag "
+                                         "recorded before bags carried it)")
+    plot.add_argument("--controller", help="label for the plots (default: the controller the bag carries)")
     plot.set_defaults(handler=command_plot)
     reproduce = sub.add_parser("reproduce", help="the paper's battery (Figs. 7 and 8) and REPRODUCTION.md")
     reproduce.add_argument("--out", help="output directory (default runs/reproduce-<time>)")

@@ -86,6 +86,7 @@ class GraphRunConfig:
     domain_id: Optional[int] = None  # tried first; otherwise any domain no other quadmanip run holds
     controller_executable: Optional[str] = None  # override (tests use it to start a missing one)
     controller_command: Optional[Sequence[str]] = None  # a user's own controller program and its arguments
+    provenance_dir: Optional[str] = None  # the run's provenance folder, which the recorder attaches to the bag
     extra_parameters: Dict[str, Dict[str, object]] = dataclasses.field(default_factory=dict)  # per executable
     kill_at: Dict[str, float] = dataclasses.field(default_factory=dict)  # fault injection: executable -> sim s
 
@@ -234,7 +235,8 @@ def _run_graph_in_domain(config: GraphRunConfig, domain_id: int,
             raise GraphRunError(str(error), node=controller.name, kind="startup", sim_time_s=0.0) from None
         flow_topics = [t for t in FLOW_TOPICS if endpoints.publishes_status or t != "controller_status"]
         start("quadmanip_bringup", "recorder", {"output": bag_dir, "stats_file": stats("recorder"),
-                                                "period_s": period_s, "flow_topics": flow_topics})
+                                                "period_s": period_s, "flow_topics": flow_topics,
+                                                "provenance_dir": config.provenance_dir or ""})
         start("quadmanip_control", "trajectory", {"scenario": config.scenario, "period_s": period_s,
                                                   "stats_file": stats("trajectory")})
         try:

@@ -1,4 +1,4 @@
-"""The recorder node: writes the graph's topics to a rosbag2 bag (MCAP storage).
+"""The recorder node: writes the graph's topics to a rosbag2 bag (MCAP storage) that carries its provenance.
 
 Subscriptions are ``raw=True``: the serialized CDR bytes go to the bag
 without being deserialized. Reliable QoS with a deep queue, so a lockstep run
@@ -18,10 +18,20 @@ ahead of it. The bag is finalised on
 SIGINT and SIGTERM after draining what is still queued (until nothing has
 arrived for ``DRAIN_QUIET_S``), and per-topic counts are logged (and written
 to ``stats_file`` when given).
+
+The bag (:mod:`~quadmanip_bringup.bag_writer`) keeps, per topic, the QoS
+its publishers offered (asked of the ROS graph when the topic's first
+message arrives; a topic that never had one keeps none), each message's
+publish time (the wall time the recorder received it: rclpy's EventsExecutor
+does not hand a raw message's source timestamp to its callback) beside its
+log time (its sim-time stamp), the ROS distribution, and,
+with ``provenance_dir``, every file of the run's provenance folder as an
+attachment and their text in its metadata (:mod:`~quadmanip_bringup.provenance`).
 """
 
 from __future__ import annotations
 
+import functools
 import importlib
 import json
 import struct
@@ -30,7 +40,7 @@ from typing import Optional
 
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.node import Node
-from rosbags.rosbag2 import StoragePlugin, Writer
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 
 from quadmanip_common.node_runtime import run_node
@@ -39,8 +49,11 @@ from quadmanip_common.protocol import (DEFAULT_PERIOD_S, FLOW_TOPICS, RECORD_REP
 from quadmanip_common.qos import LATCHED_EVENTS_QOS, RECORDED_UNTIL_QOS, RECORDER_QOS
 
 from quadmanip_bringup.bag_types import GRAPH_TOPICS, quadmanip_typestore
+from quadmanip_bringup.bag_writer import BagWriter, QosProfile
+from quadmanip_bringup.provenance import attachments, provenance_entries, ros_distro
 
-LATCHED_TOPICS = ("payload_event", "scenario_status")  # published transient-local by the trajectory node
+# published transient-local: by the trajectory node, and the URDF by the visualizer
+LATCHED_TOPICS = ("payload_event", "scenario_status", "robot_description")
 DRAIN_QUIET_S = 0.5  # s without a message that ends the drain after a stop signal
 
 
@@ -77,6 +90,9 @@ class RecorderNode(Node):
             description="simulator period, s (sets how often recorded_until is published)")).value
         report_every = self.declare_parameter("report_every_steps", RECORD_REPORT_EVERY_STEPS, ParameterDescriptor(
             description="publish recorded_until each time it has advanced this many periods")).value
+        provenance_dir = self.declare_parameter("provenance_dir", "", ParameterDescriptor(
+            description="optional folder of the run's provenance files, attached to the bag with their text in "
+                        "its metadata (quadmanip_bringup.provenance)", read_only=True)).value
         # Test-only fault injection (`quadmanip run --recorder-delay`): a recorder slower than the graph.
         self.fault_write_delay_s = self.declare_parameter("fault_write_delay_s", 0.0, ParameterDescriptor(
             description="TEST-ONLY fault injection: wall s the recorder sleeps after storing each message")).value
@@ -93,9 +109,12 @@ class RecorderNode(Node):
         unknown = [t for t in topics if t not in GRAPH_TOPICS]
         if unknown:
             raise ValueError(f"parameter topics: no known type for {unknown}; known: {sorted(GRAPH_TOPICS)}")
-        typestore = quadmanip_typestore()
-        self.writer = Writer(output, version=9, storage_plugin=StoragePlugin.MCAP)
-        self.writer.open()
+        self.writer = BagWriter(output, quadmanip_typestore(), ros_distro())
+        if provenance_dir:
+            for name, media_type, data in attachments(provenance_dir):
+                self.writer.attach(name, data, media_type)
+            self.writer.set_provenance(provenance_entries(provenance_dir))
+        self.types = {}  # resolved topic -> ROS type
         self.counts = {}
         self.last_write = time.monotonic()
         # Flow control: the latest stamp stored per flow topic (-1: none yet), and the last report sent.
@@ -106,31 +125,45 @@ class RecorderNode(Node):
         for topic in topics:
             ros_type = GRAPH_TOPICS[topic]
             resolved = self.resolve_topic_name(topic)
-            connection = self.writer.add_connection(resolved, ros_type, typestore=typestore)
+            self.types[resolved] = ros_type
             self.counts[resolved] = 0
             qos = LATCHED_EVENTS_QOS if topic in LATCHED_TOPICS else RECORDER_QOS
             if topic in flow_topics:
                 self.stored_until[resolved] = -1
-                callback = (lambda data, c=connection, t=resolved: self.write_and_report(c, t, data))
+                callback = functools.partial(self.write_and_report, resolved)
             else:
-                callback = (lambda data, c=connection, t=resolved: self.write(c, t, data))
+                callback = functools.partial(self.write, resolved)
             self.create_subscription(python_type(ros_type), topic, callback, qos, raw=True)
         self.get_logger().info(f"recording {sorted(self.counts)} to {output}; reporting on "
                                f"{self.resolve_topic_name('recorded_until')} for {sorted(self.stored_until)}")
 
-    def write(self, connection, topic: str, data: bytes) -> Optional[int]:
+    def offered_qos(self, topic: str) -> list:
+        """The QoS profiles the topic's publishers offer now, as the bag stores them."""
+        profiles = []
+        for info in self.get_publishers_info_by_topic(topic):
+            qos = info.qos_profile
+            profiles.append(QosProfile(
+                history="keep_all" if qos.history == HistoryPolicy.KEEP_ALL else "keep_last", depth=qos.depth,
+                reliability="best_effort" if qos.reliability == ReliabilityPolicy.BEST_EFFORT else "reliable",
+                durability="transient_local" if qos.durability == DurabilityPolicy.TRANSIENT_LOCAL else "volatile"))
+        return profiles
+
+    def write(self, topic: str, data: bytes) -> Optional[int]:
         """Store one message; returns its stamp (ns), None if it carries none."""
+        if topic not in self.writer.topics:  # its first message: its publishers exist, ask what they offer
+            self.writer.add_topic(topic, self.types[topic], self.offered_qos(topic))
         stamp = stamp_from_cdr(data)
-        self.writer.write(connection, self.get_clock().now().nanoseconds if stamp is None else stamp, data)
         self.counts[topic] += 1
+        self.writer.write(topic, self.get_clock().now().nanoseconds if stamp is None else stamp, data,
+                          publish_time_ns=time.time_ns(), sequence=self.counts[topic])
         if self.fault_write_delay_s:
             time.sleep(self.fault_write_delay_s)
         self.last_write = time.monotonic()
         return stamp
 
-    def write_and_report(self, connection, topic: str, data: bytes) -> None:
+    def write_and_report(self, topic: str, data: bytes) -> None:
         """Store a message of a flow topic; publish recorded_until when it has advanced enough."""
-        stamp = self.write(connection, topic, data)
+        stamp = self.write(topic, data)
         if stamp is None or stamp <= self.stored_until[topic]:
             return
         self.stored_until[topic] = stamp
@@ -149,6 +182,9 @@ class RecorderNode(Node):
             executor.spin_once(timeout_sec=0.05)
 
     def close(self) -> None:
+        for topic, ros_type in self.types.items():  # a topic that never had a message is still listed, empty
+            if topic not in self.writer.topics:
+                self.writer.add_topic(topic, ros_type, [])
         self.writer.close()
         summary = ", ".join(f"{topic}={count}" for topic, count in sorted(self.counts.items()))
         print(f"[recorder] bag closed; recorded {summary}", flush=True)

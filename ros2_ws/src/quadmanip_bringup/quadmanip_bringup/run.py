@@ -35,6 +35,7 @@ from quadmanip_bringup.graph import GraphRunConfig, GraphRunError, GraphRunOutco
 from quadmanip_bringup.metrics import failure_entry, run_metrics
 from quadmanip_bringup.plots import write_run_plots
 from quadmanip_bringup.progress import ProgressBar
+from quadmanip_bringup.provenance import write_provenance
 from quadmanip_bringup.runner import run_in_process
 from quadmanip_bringup.time_series import TimeSeries
 
@@ -97,7 +98,8 @@ def run_scenario(scenario_name: str, controller: Optional[str], out_dir: str, mo
                  progress: Optional[Callable[[float, float], None]] = None, plots: bool = True,
                  tolerate_loss: bool = False,
                  parameters: Optional[Dict[str, Dict[str, object]]] = None,
-                 controller_command: Optional[Sequence[str]] = None) -> RunOutcome:
+                 controller_command: Optional[Sequence[str]] = None,
+                 command_line: Optional[Sequence[str]] = None) -> RunOutcome:
     """Fly ``scenario_name`` (a name or a YAML path) with the law ``controller``; outputs go into ``out_dir``.
 
     ``controller`` is a law spec; or None with ``controller_command``, a
@@ -107,7 +109,8 @@ def run_scenario(scenario_name: str, controller: Optional[str], out_dir: str, mo
     end; ``quiet`` hides the progress line; ``progress(sim_s, wall_s)``, if
     given, is called instead of it while the run goes; ``plots=False`` writes
     metrics.json only; ``parameters`` (executable -> {name: value}) are ROS
-    parameters for the nodes of a graph run. A bad spec raises
+    parameters for the nodes of a graph run; ``command_line`` is what the
+    provenance records as the command (default ``sys.argv``). A bad spec raises
     ``ControllerSpecError`` (a ValueError) before anything starts; a law
     that raises or answers with a bad command in-process ends the run with
     a ``controller_error`` failure.
@@ -128,6 +131,8 @@ def run_scenario(scenario_name: str, controller: Optional[str], out_dir: str, mo
     bar = None if quiet or progress is not None else ProgressBar(total, f"{scenario.name}/{label}")
     progress = progress or bar
     os.makedirs(out_dir, exist_ok=True)
+    provenance = write_provenance(out_dir, scenario, label, controller, "in-process" if in_process else mode, total,
+                                  controller_command, command_line)
     outcome, failure = None, None
     if in_process:
         start = time.perf_counter()
@@ -146,7 +151,8 @@ def run_scenario(scenario_name: str, controller: Optional[str], out_dir: str, mo
             outcome = run_graph(GraphRunConfig(scenario=scenario_name, controller=controller or label,
                                                out_dir=out_dir, mode=mode, duration_s=duration_s,
                                                real_time_factor=real_time_factor, extra_parameters=node_parameters,
-                                               kill_at=dict(faults.kill_at), controller_command=controller_command),
+                                               kill_at=dict(faults.kill_at), controller_command=controller_command,
+                                               provenance_dir=provenance),
                                 progress=progress)
         except GraphRunError as error:
             if bar is not None:

@@ -130,6 +130,14 @@ class Controller(abc.ABC):
         A bad file or value raises ``ValueError`` naming the file, the key and the rule.
         """
 
+    @classmethod
+    def config_files(cls, config: Optional[str]) -> Sequence[str]:
+        """The parameter files ``from_config(config, ...)`` reads, kept with each run as its provenance.
+
+        The default is ``config`` itself; a law with a default file of its own returns that for None.
+        """
+        return [config] if config else []
+
     @abc.abstractmethod
     def reset(self) -> None:
         """Forget all internal state (integrators, learned rules, memories)."""

@@ -83,6 +83,10 @@ class DFLCController(Controller):
         self.defuzzification = defuzzification
 
     @classmethod
+    def config_files(cls, config: Optional[str]) -> list:
+        return [config or config_file("quadmanip_control", "dflc.yaml")]
+
+    @classmethod
     def from_config(cls, path: Optional[str] = None, vehicle: Optional[NominalVehicle] = None,
                     period_s: float = DEFAULT_PERIOD_S) -> "DFLCController":
         """Build from config/dflc.yaml (or ``path``) and the nominal vehicle (default file)."""

@@ -385,6 +385,10 @@ class FBLController(Controller):
         self.reset()
 
     @classmethod
+    def config_files(cls, config: Optional[str]) -> list:
+        return [config or config_file("quadmanip_control", "fbl.yaml")]
+
+    @classmethod
     def from_config(cls, path: Optional[str] = None, vehicle: Optional[NominalVehicle] = None,
                     period_s: float = DEFAULT_PERIOD_S) -> "FBLController":
         """Gains from ``path`` (default config/fbl.yaml), vehicle from config/nominal_vehicle.yaml."""

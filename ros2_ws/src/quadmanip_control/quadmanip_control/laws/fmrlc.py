@@ -22,6 +22,7 @@ from typing import Mapping, Optional, Union
 
 import numpy as np
 
+from quadmanip_common.config_files import config_file
 from quadmanip_common.protocol import DEFAULT_PERIOD_S
 from quadmanip_control.channels import PSI, THETA1, THETA2, Z
 from quadmanip_control.interfaces import (ChannelStatus, ControlOutput, Controller,
@@ -62,6 +63,11 @@ class FMRLCController(Controller):
         self._ordered = tuple(self.channels[n] for n in LEARNING_CHANNELS)
         self._bank = ChannelBank(self._ordered)  # one kernel call steps all six, in this order
         self._warm_start = None  # {channel: (rules, g_e, g_c)} that reset() restores, or None
+
+    @classmethod
+    def config_files(cls, config: Optional[str]) -> list:
+        """Its own file and the DFLC file it reads FLCx/FLCy from."""
+        return [config or config_file("quadmanip_control", "fmrlc.yaml"), load_fmrlc_config(config)["position_flc"]]
 
     @classmethod
     def from_config(cls, path: Optional[str] = None, vehicle: Optional[NominalVehicle] = None,
