@@ -63,3 +63,12 @@ def test_plot_takes_scenario_controller_and_duration_from_the_bag(hover_run, tmp
     with open(tmp_path / "metrics.json", encoding="utf-8") as stream:
         metrics = json.load(stream)
     assert (metrics["scenario"], metrics["controller"], metrics["sim_time_s"]) == ("hover", "dflc", 1.0)
+
+
+def test_animate_takes_what_the_bag_ran_and_writes_its_frames(hover_run, tmp_path):
+    from PIL import Image
+
+    gif = str(tmp_path / "hover.gif")
+    assert main(["animate", os.path.join(hover_run, "bag"), "--out", gif, "--fps", "5", "--speed", "0.5"]) == 0
+    with Image.open(gif) as image:
+        assert image.n_frames == 11  # 1 s of sim time at half speed, 5 frames per second: 0, 0.1, ... 1.0 s

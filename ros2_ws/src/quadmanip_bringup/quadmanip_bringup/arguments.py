@@ -6,6 +6,7 @@ argparse turns an ``ArgumentTypeError`` into one line naming the option, and exi
 from __future__ import annotations
 
 import argparse
+import math
 from typing import Tuple
 
 from quadmanip_control.laws.registry import ControllerSpecError, controller_class
@@ -51,4 +52,24 @@ def recorder_delay(text: str) -> float:
     value = float(text)
     if not 0.0 <= value < 10.0:
         raise argparse.ArgumentTypeError(f"--recorder-delay: must be in [0, 10) s, got {text}")
+    return value
+
+
+def positive_number(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        value = float("nan")
+    if not (math.isfinite(value) and value > 0.0):
+        raise argparse.ArgumentTypeError(f"expected a finite number > 0, got {text!r}")
+    return value
+
+
+def positive_integer(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        value = 0
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected an integer >= 1, got {text!r}")
     return value

@@ -5,6 +5,7 @@
                 [--tolerate-loss] [--drop-commands P] [--command-delay S] [--kill NODE@T] [--recorder-delay S]
                 (the last four: test-only fault injection; --controller-exe takes the rest of the line)
   quadmanip plot BAG [--out DIR] [--scenario NAME|PATH] [--controller NAME]  (default: what the bag ran)
+  quadmanip animate BAG [--out FILE.gif|FILE.mp4] [--speed S] [--fps N] [--scenario NAME|PATH] [--controller NAME]
   quadmanip reproduce [--out DIR] [--in-process]
   quadmanip bench [--json FILE] [--out DIR] [--controllers LAW ...] [--quick]
   quadmanip sweep [--scenarios ...] [--controllers ...] [--payload-masses KG ...] [--graph]
@@ -26,10 +27,15 @@ import signal
 import sys
 from typing import Optional, Tuple
 
+import yaml
+
 from quadmanip_control.laws.registry import known_names
 from quadmanip_control.reference.scenario import load_scenario
+from quadmanip_sim.params import load_plant_params
 
-from quadmanip_bringup.arguments import fraction, law_spec, non_negative_seconds, parse_kill, recorder_delay
+from quadmanip_bringup.animation import animate
+from quadmanip_bringup.arguments import (fraction, law_spec, non_negative_seconds, parse_kill, positive_integer,
+                                         positive_number, recorder_delay)
 from quadmanip_bringup.bag_reader import describe_missing, read_bag
 from quadmanip_bringup.bench import QUICK, BenchSettings, format_report, run_bench, write_report
 from quadmanip_bringup.graph import GraphRunError
@@ -114,6 +120,20 @@ def command_plot(args) -> int:
     return 0
 
 
+def command_animate(args) -> int:
+    series, _counts, _types = read_bag(args.bag)
+    scenario, controller, _duration = what_the_bag_ran(args)
+    try:  # the plant the bag ran, from its own copy of plant.yaml
+        params = load_plant_params(yaml.safe_load(bag_provenance(args.bag).entries["plant.yaml"]))
+    except (ProvenanceMissing, KeyError):
+        params = load_plant_params()
+    out = args.out or os.path.join(os.path.dirname(os.path.abspath(args.bag)), "animation.gif")
+    result = animate(series, params, out, title=f"{scenario.name} — {controller.upper()}",
+                     events=event_times(scenario), speed=args.speed, fps=args.fps)
+    print(f"{result.frames} frames at {result.fps} fps ({args.speed}x sim time) written to {result.path}")
+    return 0
+
+
 def command_reproduce(args) -> int:
     out_dir = args.out or _default_out("reproduce")
     report = reproduce(out_dir, in_process=args.in_process)
@@ -174,6 +194,15 @@ def main(argv=None) -> int:
                                          "recorded before bags carried it)")
     plot.add_argument("--controller", help="label for the plots (default: the controller the bag carries)")
     plot.set_defaults(handler=command_plot)
+    animate_ = sub.add_parser("animate", help="a 3D animation of a recorded bag: GIF, or MP4 (by the file suffix)")
+    animate_.add_argument("bag", help="bag directory (the one holding metadata.yaml)")
+    animate_.add_argument("--out", help="output file, .gif or .mp4 (default: <bag>/../animation.gif)")
+    animate_.add_argument("--speed", type=positive_number, default=1.0,
+                          help="sim seconds per second of animation (default 1)")
+    animate_.add_argument("--fps", type=positive_integer, default=15, help="frames per second (default 15)")
+    animate_.add_argument("--scenario", help="scenario the bag ran (default: the one it carries)")
+    animate_.add_argument("--controller", help="label for the title (default: the controller the bag carries)")
+    animate_.set_defaults(handler=command_animate)
     reproduce = sub.add_parser("reproduce", help="the paper's battery (Figs. 7 and 8) and REPRODUCTION.md")
     reproduce.add_argument("--out", help="output directory (default runs/reproduce-<time>)")
     reproduce.add_argument("--in-process", action="store_true", help="run in-process instead of through the graph")
