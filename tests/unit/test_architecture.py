@@ -20,10 +20,10 @@ ROS_MODULES = {
     "quadmanip_sim.simulator_node", "quadmanip_sim.node_parameters", "quadmanip_sim.state_messages",
     "quadmanip_control.nodes.controller_node", "quadmanip_control.nodes.trajectory_node",
     "quadmanip_bringup.recorder_node", "quadmanip_bringup.graph", "quadmanip_bringup.bench",
-    "quadmanip_bringup.bench_pong", "quadmanip_bringup.controller_discovery",
+    "quadmanip_bringup.bench_pong", "quadmanip_bringup.controller_discovery", "quadmanip_bringup.visualizer_node",
 }
 ROS_PREFIXES = ("rclpy", "rcl_interfaces", "builtin_interfaces", "std_msgs", "std_srvs", "nav_msgs", "sensor_msgs",
-                "rosgraph_msgs", "quadmanip_msgs.msg")
+                "rosgraph_msgs", "geometry_msgs", "visualization_msgs", "tf2_msgs", "quadmanip_msgs.msg")
 
 
 def _modules():

@@ -13,6 +13,10 @@
   <exec_depend>quadmanip_msgs</exec_depend>
   <exec_depend>quadmanip_sim</exec_depend>
   <exec_depend>quadmanip_control</exec_depend>
+  <exec_depend>std_msgs</exec_depend>
+  <exec_depend>geometry_msgs</exec_depend>
+  <exec_depend>visualization_msgs</exec_depend>
+  <!-- tf2_msgs: /tf from the visualizer where it is installed (a full ROS install); optional, so not listed -->
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>

@@ -12,6 +12,7 @@ setup(
         ("share/ament_index/resource_index/packages", ["resource/" + package_name]),
         ("share/" + package_name, ["package.xml"]),
         ("share/" + package_name + "/config", glob.glob("config/*.yaml")),
+        ("share/" + package_name + "/urdf", glob.glob("urdf/*.urdf")),
     ],
     install_requires=["setuptools"],
     zip_safe=True,
@@ -22,6 +23,7 @@ setup(
     entry_points={
         "console_scripts": [
             "recorder = quadmanip_bringup.recorder_node:main",
+            "visualizer = quadmanip_bringup.visualizer_node:main",
             "quadmanip = quadmanip_bringup.cli:main",
         ],
     },

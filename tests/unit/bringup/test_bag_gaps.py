@@ -78,6 +78,6 @@ def test_the_last_state_may_have_no_command(tmp_path):
 
 def test_plot_of_a_bag_with_gaps_says_so_and_exits_non_zero(tmp_path, capsys):
     bag = _write_bag(str(tmp_path / "gaps"), skip_states=(7,))
-    assert main(["plot", bag, "--scenario", "hover", "--out", str(tmp_path / "plots")]) == 1
+    assert main(["plot", bag, "--scenario", "hover", "--controller", "dflc", "--out", str(tmp_path / "plots")]) == 1
     assert "the bag misses 1 states (first at step 7)" in capsys.readouterr().err
     assert (tmp_path / "plots" / "metrics.json").is_file()

@@ -6,20 +6,28 @@ import pytest
 from rclpy.serialization import serialize_message
 
 from quadmanip_bringup.bag_types import GRAPH_TOPICS
-from quadmanip_bringup.recorder_node import python_type, stamp_from_cdr
+from quadmanip_bringup.recorder_node import STAMP_OFFSETS, python_type, stamp_from_cdr
 
 
 @pytest.mark.parametrize("topic", sorted(GRAPH_TOPICS))
-def test_every_recorded_type_begins_with_its_stamp(topic):
+def test_every_recorded_type_gives_its_stamp_where_the_recorder_looks(topic):
     from builtin_interfaces.msg import Time
+    from visualization_msgs.msg import Marker
 
-    msg = python_type(GRAPH_TOPICS[topic])()
+    ros_type = GRAPH_TOPICS[topic]
+    msg = python_type(ros_type)()
     stamp = Time(sec=12, nanosec=345_678_901)
     if hasattr(msg, "header"):
         msg.header.stamp = stamp
-    else:
+    elif hasattr(msg, "markers"):  # visualization_msgs/MarkerArray: its first marker's stamp
+        msg.markers = [Marker(), Marker()]
+        msg.markers[0].header.stamp = stamp
+    elif hasattr(msg, "clock"):
         msg.clock = stamp  # rosgraph_msgs/Clock
-    assert stamp_from_cdr(serialize_message(msg)) == 12_345_678_901
+    else:  # std_msgs/String: no stamp, logged at the latest sim stamp stored
+        assert STAMP_OFFSETS[ros_type] is None and stamp_from_cdr(serialize_message(msg), None) is None
+        return
+    assert stamp_from_cdr(serialize_message(msg), STAMP_OFFSETS.get(ros_type, 4)) == 12_345_678_901
 
 
 def test_big_endian_and_too_short():

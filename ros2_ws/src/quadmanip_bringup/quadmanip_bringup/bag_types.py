@@ -24,6 +24,8 @@ GRAPH_TOPICS = {
     "scenario_status": "quadmanip_msgs/msg/ScenarioStatus",
     "odom": "nav_msgs/msg/Odometry",
     "joint_states": "sensor_msgs/msg/JointState",
+    "markers": "visualization_msgs/msg/MarkerArray",  # the visualizer's scene (quadmanip_bringup.markers)
+    "robot_description": "std_msgs/msg/String",  # the visualizer's URDF, latched, once
 }
 
 

@@ -236,9 +236,15 @@ def _run_graph_in_domain(config: GraphRunConfig, domain_id: int,
         flow_topics = [t for t in FLOW_TOPICS if endpoints.publishes_status or t != "controller_status"]
         start("quadmanip_bringup", "recorder", {"output": bag_dir, "stats_file": stats("recorder"),
                                                 "period_s": period_s, "flow_topics": flow_topics,
-                                                "provenance_dir": config.provenance_dir or ""})
+                                                **({"provenance_dir": config.provenance_dir}
+                                                   if config.provenance_dir else {})})
         start("quadmanip_control", "trajectory", {"scenario": config.scenario, "period_s": period_s,
                                                   "stats_file": stats("trajectory")})
+        # markers, robot_description (and /tf on a full ROS install) for viewers; nobody waits for it: it
+        # subscribes to state only after scenario_status (step 0), so wait_for_subscribers cannot count it
+        start("quadmanip_bringup", "visualizer", {"scenario": config.scenario, "period_s": period_s,
+                                                  "wait_for_scenario_status": True,
+                                                  "stats_file": stats("visualizer")})
         try:
             wait_for_nodes(monitor, ["recorder", "trajectory"], timeout_s=config.startup_timeout_s,
                            processes=processes)
@@ -286,7 +292,7 @@ def _run_graph_in_domain(config: GraphRunConfig, domain_id: int,
         context.try_shutdown()
 
     published: Dict[str, int] = {}
-    for name in ("simulator", "trajectory", executable):
+    for name in ("simulator", "trajectory", executable, "visualizer"):
         published.update(_read_counts(stats(name), "published"))
     return GraphRunOutcome(bag_dir=bag_dir, log_dir=log_dir, sim_time_s=latest["t"], wall_time_s=wall_time,
                            published=published, recorded=_read_counts(stats("recorder"), "recorded"),

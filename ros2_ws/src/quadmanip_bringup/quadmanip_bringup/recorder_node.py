@@ -5,9 +5,10 @@ without being deserialized. Reliable QoS with a deep queue, so a lockstep run
 loses nothing. Each message's log time is its own sim-time stamp: every
 recorded type begins with a ``builtin_interfaces/Time`` (``std_msgs/Header``,
 or ``rosgraph_msgs/Clock``), read straight from the CDR bytes
-(``stamp_from_cdr``), so the bag's times are exact and need no ``/clock``
-subscription (nor ``use_sim_time``); a message too short to hold one gets the
-node's clock.
+(``stamp_from_cdr``; a MarkerArray's is its first marker's), so the bag's
+times are exact and need no ``/clock`` subscription (nor ``use_sim_time``); a
+message without one (the URDF on ``robot_description``, an empty MarkerArray)
+is logged at the latest sim stamp stored.
 
 Lockstep flow control: the recorder reports on ``recorded_until``
 (rosgraph_msgs/Clock) the sim time up to which it has stored every message
@@ -57,15 +58,21 @@ LATCHED_TOPICS = ("payload_event", "scenario_status", "robot_description")
 DRAIN_QUIET_S = 0.5  # s without a message that ends the drain after a stop signal
 
 
-def stamp_from_cdr(data: bytes) -> Optional[int]:
-    """The leading ``builtin_interfaces/Time`` of a CDR-serialized message, ns (None if too short).
+# Where a recorded type's stamp lies in its CDR bytes: at the start of the message (offset 4, after the
+# encapsulation header) for every type led by a Header or a Time, except these. A MarkerArray's first marker
+# begins after the array's uint32 length; a String carries no stamp.
+STAMP_OFFSETS = {"visualization_msgs/msg/MarkerArray": 8, "std_msgs/msg/String": None}
+
+
+def stamp_from_cdr(data: bytes, offset: Optional[int] = 4) -> Optional[int]:
+    """The ``builtin_interfaces/Time`` at ``offset`` of a CDR-serialized message, ns (None if it has none).
 
     CDR layout: a 4-byte encapsulation header (byte 1 is 1 for little endian),
-    then int32 sec and uint32 nanosec.
+    then the message: int32 sec and uint32 nanosec at the stamp's offset.
     """
-    if len(data) < 12:
+    if offset is None or len(data) < offset + 8:
         return None
-    sec, nanosec = struct.unpack_from("<iI" if data[1] & 1 else ">iI", data, 4)
+    sec, nanosec = struct.unpack_from("<iI" if data[1] & 1 else ">iI", data, offset)
     return time_ns_from_stamp(sec, nanosec)
 
 
@@ -115,6 +122,7 @@ class RecorderNode(Node):
                 self.writer.attach(name, data, media_type)
             self.writer.set_provenance(provenance_entries(provenance_dir))
         self.types = {}  # resolved topic -> ROS type
+        self.latest_stamp = 0  # ns, the latest sim stamp stored
         self.counts = {}
         self.last_write = time.monotonic()
         # Flow control: the latest stamp stored per flow topic (-1: none yet), and the last report sent.
@@ -152,9 +160,12 @@ class RecorderNode(Node):
         """Store one message; returns its stamp (ns), None if it carries none."""
         if topic not in self.writer.topics:  # its first message: its publishers exist, ask what they offer
             self.writer.add_topic(topic, self.types[topic], self.offered_qos(topic))
-        stamp = stamp_from_cdr(data)
+        stamp = stamp_from_cdr(data, STAMP_OFFSETS.get(self.types[topic], 4))
         self.counts[topic] += 1
-        self.writer.write(topic, self.get_clock().now().nanoseconds if stamp is None else stamp, data,
+        if stamp is not None:
+            self.latest_stamp = max(self.latest_stamp, stamp)
+        # a message without a stamp (the URDF) is logged at the latest sim time stored, so the bag stays in sim time
+        self.writer.write(topic, self.latest_stamp if stamp is None else stamp, data,
                           publish_time_ns=time.time_ns(), sequence=self.counts[topic])
         if self.fault_write_delay_s:
             time.sleep(self.fault_write_delay_s)

@@ -20,7 +20,9 @@ import numpy as np
 
 from quadmanip_control.channels import SETPOINT_CHANNELS
 from quadmanip_control.reference.scenario import load_scenario
+from quadmanip_sim.params import load_plant_params
 
+from quadmanip_bringup.animation import animate
 from quadmanip_bringup.plots import PAPER_CHANNELS, plot_channels, plot_errors
 from quadmanip_bringup.run import run_scenario
 from quadmanip_bringup.time_series import TimeSeries
@@ -34,6 +36,8 @@ TRACK_LIMIT = {"X": 0.05, "Y": 0.05, "Z": 0.05, "psi": 0.05, "theta1": 0.05, "th
 SETTLE_AFTER_EVENT_S = 2.0  # transients right after the manoeuvre's end and each event are excluded
 STEADY_ERROR_MIN = 0.01  # m / rad: a holding error at least this large, and
 STEADY_ERROR_RATIO = 5.0  # this many times the channel's settled error before the pick, is "a steady-state error"
+ANIMATIONS_DIR = "animations"  # one GIF per run, linked from the report
+ANIMATION_SPEED, ANIMATION_FPS = 6.0, 8  # 60 s of flight in 10 s, 81 frames (about 0.6 MB)
 REGION_FINAL_FRACTION = 0.02  # operating region: final error below 2 % of the move
 REGION_MAX_FRACTION = 0.10  # and never above 10 % of the move
 
@@ -110,6 +114,14 @@ def reproduce(out_dir: str, in_process: bool = False) -> str:
         wall[(scenario_name, controller)] = (datetime.datetime.now() - start).total_seconds()
     payload = load_scenario("payload")
     regions = {name: load_scenario(name) for name in REGION_SCENARIOS}
+    animations = {}
+    for (scenario_name, controller), (_metrics, series) in results.items():
+        name = f"{scenario_name}-{controller}.gif"
+        scenario = payload if scenario_name == "payload" else regions[scenario_name]
+        animate(series, load_plant_params(), os.path.join(out_dir, ANIMATIONS_DIR, name),
+                title=f"{scenario_name} — {controller.upper()}", events=[e.time_s for e in scenario.events],
+                speed=ANIMATION_SPEED, fps=ANIMATION_FPS)
+        animations[(scenario_name, controller)] = f"{ANIMATIONS_DIR}/{name}"
     fig7_runs = {c.upper(): results[("payload", c)][1] for c in ("fbl", "dflc", "fmrlc")}
     payload_events = [e.time_s for e in payload.events]
     plot_channels(fig7_runs, os.path.join(out_dir, "fig7_payload.png"), PAPER_CHANNELS,
@@ -183,8 +195,11 @@ def reproduce(out_dir: str, in_process: bool = False) -> str:
             f"![Fig. 8 errors, {name}](fig8_{name}_errors.png)", "")),
         "## Metrics per run",
         "",
-        "| scenario | controller | stable | diverged at (s) | channel rms error X Y Z ψ θ1 θ2 | holding mean X Y Z ψ θ1 θ2 | RTF | wall (s) |",
-        "|---|---|---|---|---|---|---|---|",
+        f"Each run's animation ({ANIMATION_SPEED:g}× sim time, {ANIMATION_FPS} frames per second) is linked in its "
+        "row; `scripts/quadmanip animate BAG` renders one from any bag.",
+        "",
+        "| scenario | controller | stable | diverged at (s) | channel rms error X Y Z ψ θ1 θ2 | holding mean X Y Z ψ θ1 θ2 | RTF | wall (s) | animation |",
+        "|---|---|---|---|---|---|---|---|---|",
     ]
     for (scenario_name, controller), (metrics, _series) in results.items():
         rms = " ".join(f"{metrics['channels'][c]['rms']:.3g}" for c in SETPOINT_CHANNELS)
@@ -193,7 +208,8 @@ def reproduce(out_dir: str, in_process: bool = False) -> str:
         diverged = "–" if metrics["diverged_at_s"] is None else f"{metrics['diverged_at_s']:.2f}"
         rtf = metrics["real_time_factor"]
         lines.append(f"| {scenario_name} | {controller.upper()} | {metrics['stable']} | {diverged} | {rms} | {hold} | "
-                     f"{rtf:.2f} | {wall[(scenario_name, controller)]:.0f} |")
+                     f"{rtf:.2f} | {wall[(scenario_name, controller)]:.0f} | "
+                     f"[GIF]({animations[(scenario_name, controller)]}) |")
     lines += ["", "Per-run outputs are in `runs/<scenario>-<controller>/`: metrics.json and plots, and for graph runs "
               "the rosbag2 bag and every node's log (the copy committed under docs/ leaves those two out).", ""]
     path = os.path.join(out_dir, "REPRODUCTION.md")

@@ -11,6 +11,10 @@
 - ``MONITOR_CLOCK_QOS``: the launcher's look at ``/clock``: best effort, the last only.
 - ``RECORDED_UNTIL_QOS``: the recorder's reports to the simulator (lockstep flow
   control): reliable, the last only (a newer report supersedes the older).
+- ``MARKERS_QOS``: the visualizer's ``markers``: reliable, volatile, the last 10
+  (a scene supersedes the older ones; a viewer that joins late waits for the next).
+- ``ROBOT_DESCRIPTION_QOS``: ``robot_description`` (the URDF, published once):
+  reliable, transient-local, the last only, so a viewer joining at any time gets it.
 """
 
 from __future__ import annotations
@@ -32,3 +36,8 @@ RECORDED_UNTIL_QOS = QoSProfile(depth=1, history=QoSHistoryPolicy.KEEP_LAST,
                                 durability=QoSDurabilityPolicy.VOLATILE)
 MONITOR_CLOCK_QOS = QoSProfile(depth=1, history=QoSHistoryPolicy.KEEP_LAST,
                                reliability=QoSReliabilityPolicy.BEST_EFFORT)
+MARKERS_QOS = QoSProfile(depth=10, history=QoSHistoryPolicy.KEEP_LAST, reliability=QoSReliabilityPolicy.RELIABLE,
+                         durability=QoSDurabilityPolicy.VOLATILE)
+ROBOT_DESCRIPTION_QOS = QoSProfile(depth=1, history=QoSHistoryPolicy.KEEP_LAST,
+                                   reliability=QoSReliabilityPolicy.RELIABLE,
+                                   durability=QoSDurabilityPolicy.TRANSIENT_LOCAL)

@@ -1,0 +1,238 @@
+"""The visualizer node: the flight in 3D for RViz and Foxglove (docs/VIEWING.md).
+
+In: ``state`` (quadmanip_msgs/State), ``setpoint`` (quadmanip_msgs/Setpoint),
+both ``raw=True``. A state's stamp is read from its CDR bytes; only the
+state of every ``markers_every_steps``-th step (its sim time a multiple of
+``markers_every_steps * period_s``; if that one is missed, the next one
+after it) is decoded, the latest setpoint is kept as bytes and decoded then
+too, so the node costs little per step.
+
+Out, every ``markers_every_steps`` steps, stamped with the state's sim time:
+``markers`` (visualization_msgs/MarkerArray, reliable, keep-last 10,
+volatile): the scene of :func:`quadmanip_bringup.markers.build_scene`, a
+fixed number of markers per namespace (``MARKERS_PER_NAMESPACE``, 21 in
+all); and ``/tf`` (tf2_msgs/TFMessage: world -> base_link -> link1 -> link2
+-> gripper) where ``tf2_msgs`` can be imported (a full ROS install; the PyPI
+wheels lack it, and the node then says once that /tf is skipped). Once at
+start: ``robot_description`` (std_msgs/String, reliable, transient-local,
+depth 1): the URDF ``share/quadmanip_bringup/urdf/quadmanip.urdf``.
+
+The node converts the core's records to messages and does nothing else:
+the MarkerArray is published as CDR bytes from
+:func:`quadmanip_bringup.marker_cdr.encode_marker_array` (rclpy's message
+objects and serializer cost ten times more per scene).
+
+``wait_for_scenario_status`` (the launcher sets it): subscribe to ``state``
+only once ``scenario_status`` has come, which the trajectory node publishes
+at step 0, so the simulator has started and its start-up count of ``state``
+subscribers (``wait_for_subscribers``) cannot count this node in place of
+one it must wait for. The first few steps then have no markers.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import struct
+from typing import Optional
+
+from ament_index_python.packages import PackageNotFoundError, get_package_share_directory
+from builtin_interfaces.msg import Time
+from geometry_msgs.msg import TransformStamped
+from quadmanip_msgs.msg import ScenarioStatus, Setpoint, State
+from rcl_interfaces.msg import IntegerRange, ParameterDescriptor
+from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
+from rclpy.node import Node
+from std_msgs.msg import String
+from visualization_msgs.msg import MarkerArray
+
+from quadmanip_common.node_runtime import PublishCounts, run_node
+from quadmanip_common.protocol import DEFAULT_PERIOD_S, time_ns_from_stamp
+from quadmanip_common.qos import LATCHED_STATUS_QOS, MARKERS_QOS, ROBOT_DESCRIPTION_QOS, STREAM_QOS
+from quadmanip_common.wire import SETPOINT, STATE, CdrError
+from quadmanip_control.reference.scenario import load_scenario
+from quadmanip_sim.params import load_plant_params
+
+from quadmanip_bringup.marker_cdr import encode_marker_array
+from quadmanip_bringup.markers import (DEFAULT_TRAIL_LENGTH, MARKER_COUNT, SceneState, Trail, build_scene,
+                                       frame_transforms, reference_path_points)
+
+try:  # a full ROS install has it; the PyPI wheels do not
+    from tf2_msgs.msg import TFMessage
+    TF_UNAVAILABLE: Optional[str] = None
+except ImportError as _error:
+    TFMessage = None
+    TF_UNAVAILABLE = f"{type(_error).__name__}: {_error}"
+
+DEFAULT_MARKERS_EVERY_STEPS = 25  # 20 Hz of sim time at the default 500 Hz
+MAX_EVERY_STEPS = 1_000_000
+MAX_TRAIL_LENGTH = 100_000
+WARN_THROTTLE_S = 1.0
+URDF_FILE = "quadmanip.urdf"
+_SOURCE_TREE = os.path.dirname(os.path.dirname(os.path.realpath(__file__)))  # ros2_ws/src/quadmanip_bringup
+
+
+def urdf_path() -> str:
+    """The installed share/quadmanip_bringup/urdf/quadmanip.urdf, or the source tree's."""
+    try:
+        return os.path.join(get_package_share_directory("quadmanip_bringup"), "urdf", URDF_FILE)
+    except (PackageNotFoundError, OSError):
+        return os.path.join(_SOURCE_TREE, "urdf", URDF_FILE)
+
+
+def stamp_ns_of(data: bytes) -> Optional[int]:
+    """The header stamp of a CDR-serialized State (its first field), ns; None if too short."""
+    if len(data) < 12:
+        return None
+    sec, nanosec = struct.unpack_from("<iI" if data[1] & 1 else ">iI", data, 4)
+    return time_ns_from_stamp(sec, nanosec)
+
+
+class VisualizerNode(Node):
+    def __init__(self):
+        super().__init__("visualizer")
+        try:
+            scenario = self.declare_parameter("scenario", "payload", ParameterDescriptor(
+                description="scenario name (config/scenarios/<name>.yaml) or path of a scenario YAML: its "
+                            "reference X Y Z is drawn as the reference_path", read_only=True)).value
+            period_s = self.declare_parameter("period_s", DEFAULT_PERIOD_S, ParameterDescriptor(
+                description="the simulator's publish period, s (> 0): a state's step is its stamp / period_s",
+                read_only=True)).value
+            self.every_steps = self.declare_parameter(
+                "markers_every_steps", DEFAULT_MARKERS_EVERY_STEPS, ParameterDescriptor(
+                    description="publish markers (and /tf) for every N-th step's state; 25 = 20 Hz of sim time "
+                                "at 500 Hz", read_only=True,
+                    integer_range=[IntegerRange(from_value=1, to_value=MAX_EVERY_STEPS, step=1)])).value
+            trail_length = self.declare_parameter("trail_length", DEFAULT_TRAIL_LENGTH, ParameterDescriptor(
+                description="points of the flown trail (one per markers_every_steps steps), >= 2", read_only=True,
+                integer_range=[IntegerRange(from_value=2, to_value=MAX_TRAIL_LENGTH, step=1)])).value
+            plant_config = self.declare_parameter("plant_config", "", ParameterDescriptor(
+                description="path of the plant parameter YAML (the simulator's); empty = the installed "
+                            "config/plant.yaml", read_only=True)).value
+            wait_for_status = self.declare_parameter("wait_for_scenario_status", False, ParameterDescriptor(
+                description="subscribe to state only once scenario_status has come (the simulator has started), "
+                            "so its start-up subscriber count never counts this node; the launcher sets it",
+                read_only=True)).value
+            self.stats_file = self.declare_parameter("stats_file", "", ParameterDescriptor(
+                description="optional JSON file for the per-topic publish counts written at shutdown")).value
+        except (InvalidParameterTypeException, InvalidParameterValueException) as error:
+            raise ValueError(f"parameter of the wrong type or value: {error}") from None
+        # rclpy enforces the integer ranges above; these say what is wrong in our words where it does not
+        if not (isinstance(period_s, float) and math.isfinite(period_s) and period_s > 0.0):
+            raise ValueError(f"parameter period_s: must be a finite number > 0 s, got {period_s!r}")
+        if not (isinstance(self.every_steps, int) and 1 <= self.every_steps <= MAX_EVERY_STEPS):
+            raise ValueError(f"parameter markers_every_steps: must be an integer in [1, {MAX_EVERY_STEPS}], "
+                             f"got {self.every_steps!r}")
+        if not (isinstance(trail_length, int) and 2 <= trail_length <= MAX_TRAIL_LENGTH):
+            raise ValueError(f"parameter trail_length: must be an integer in [2, {MAX_TRAIL_LENGTH}] points, "
+                             f"got {trail_length!r}")
+        self.params = load_plant_params(plant_config or None)  # PlantParameterError is a ValueError
+        self.scenario = load_scenario(scenario)  # ScenarioError is a ValueError
+        self.reference_points = reference_path_points(self.scenario)
+        try:
+            with open(urdf_path(), encoding="utf-8") as stream:
+                urdf = stream.read()
+        except OSError as error:
+            raise ValueError(f"robot description {urdf_path()}: cannot read: {error.strerror}") from None
+        self.every_ns = self.every_steps * round(period_s * 1e9)
+        self.next_due_ns: Optional[int] = None  # sim time of the next scene, ns
+        self.last_ns = -1
+        self.trail = Trail(trail_length)
+        self.setpoint_bytes: Optional[bytes] = None
+        self.published = PublishCounts()
+        self.markers_pub = self.create_publisher(MarkerArray, "markers", MARKERS_QOS)
+        description_pub = self.create_publisher(String, "robot_description", ROBOT_DESCRIPTION_QOS)
+        self.published.publish(description_pub, String(data=urdf))
+        if TFMessage is not None:
+            self.tf_pub = self.create_publisher(TFMessage, "/tf", STREAM_QOS)
+            self.tf_message = TFMessage(transforms=[TransformStamped() for _ in range(4)])
+        else:
+            self.tf_pub = None
+            self.get_logger().info(f"/tf skipped: tf2_msgs cannot be imported here ({TF_UNAVAILABLE}); markers and "
+                                   "robot_description are published (a full ROS install has tf2_msgs)")
+        self.subscribed = False
+        if wait_for_status:
+            self.create_subscription(ScenarioStatus, "scenario_status", self.on_status_bytes, LATCHED_STATUS_QOS,
+                                     raw=True)
+        else:
+            self.subscribe()
+        self.get_logger().info(
+            f"visualizer up: scenario '{self.scenario.name}', {MARKER_COUNT} markers every {self.every_steps} "
+            f"steps ({self.every_ns / 1e9:g} s of sim time), trail of {trail_length} points"
+            + (", waiting for scenario_status" if wait_for_status else ""))
+
+    def subscribe(self) -> None:
+        if self.subscribed:
+            return
+        self.subscribed = True
+        self.create_subscription(State, "state", self.on_state_bytes, STREAM_QOS, raw=True)
+        self.create_subscription(Setpoint, "setpoint", self.on_setpoint_bytes, STREAM_QOS, raw=True)
+
+    def on_status_bytes(self, _data: bytes) -> None:
+        self.subscribe()
+
+    def on_setpoint_bytes(self, data: bytes) -> None:
+        self.setpoint_bytes = data  # decoded only when a scene is built
+
+    def on_state_bytes(self, data: bytes) -> None:
+        time_ns = stamp_ns_of(data)
+        if time_ns is None:
+            return
+        if time_ns < self.last_ns:  # the simulator restarted: start the trail afresh
+            self.get_logger().info("sim time went back: trail cleared")
+            self.trail.clear()
+            self.next_due_ns = None
+        self.last_ns = time_ns
+        if self.next_due_ns is None:  # the first state seen: scenes from the next multiple of every_ns on
+            self.next_due_ns = -(-time_ns // self.every_ns) * self.every_ns
+        if time_ns < self.next_due_ns:
+            return
+        try:
+            state = STATE.decode(data)
+        except CdrError as error:
+            self.get_logger().warning(f"ignored a state: {error}", throttle_duration_sec=WARN_THROTTLE_S)
+            return
+        self.next_due_ns = (time_ns // self.every_ns + 1) * self.every_ns
+        self.publish_scene(state)
+
+    def latest_setpoint_position(self):
+        if self.setpoint_bytes is None:
+            return None
+        try:
+            return SETPOINT.decode(self.setpoint_bytes).position[:3]
+        except CdrError as error:
+            self.get_logger().warning(f"ignored a setpoint: {error}", throttle_duration_sec=WARN_THROTTLE_S)
+            self.setpoint_bytes = None
+            return None
+
+    def publish_scene(self, state) -> None:
+        """``state``: a decoded State (wire.STATE)."""
+        scene_state = SceneState(state.position, state.euler, state.joint_position, state.rotor_speeds,
+                                 state.payload_mass)
+        if not all(map(math.isfinite, (*state.position, *state.euler, *state.joint_position))):
+            self.get_logger().warning(f"state {state.step} is not finite: no markers",
+                                      throttle_duration_sec=WARN_THROTTLE_S)
+            return
+        self.trail.append(state.position)
+        records = build_scene(self.params, scene_state, self.latest_setpoint_position(), self.reference_points,
+                              self.trail.points())
+        sec, nanosec = state.header.stamp.sec, state.header.stamp.nanosec
+        self.published.publish(self.markers_pub, encode_marker_array(records, sec, nanosec))
+        if self.tf_pub is not None:
+            stamp = Time(sec=sec, nanosec=nanosec)
+            for message, transform in zip(self.tf_message.transforms, frame_transforms(self.params, scene_state)):
+                message.header.stamp = stamp
+                message.header.frame_id = transform.parent
+                message.child_frame_id = transform.child
+                t, r = message.transform.translation, message.transform.rotation
+                t.x, t.y, t.z = transform.translation
+                r.x, r.y, r.z, r.w = transform.rotation
+            self.published.publish(self.tf_pub, self.tf_message)
+
+
+def main() -> None:
+    run_node("visualizer", VisualizerNode, at_exit=lambda node: node.published.write(node.stats_file))
+
+
+if __name__ == "__main__":
+    main()
