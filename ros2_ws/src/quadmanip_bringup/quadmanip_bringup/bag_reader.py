@@ -29,7 +29,7 @@ from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 from quadmanip_common.protocol import time_ns_from_stamp
 
 from quadmanip_bringup.bag_types import quadmanip_typestore
-from quadmanip_bringup.time_series import COLUMNS, STATE_FIELDS, TimeSeries
+from quadmanip_bringup.time_series import COLUMNS, STATE_FIELDS, TimeSeries, status_names
 
 
 class BagError(RuntimeError):
@@ -109,8 +109,7 @@ def _status_columns(statuses, rows: int) -> Dict[str, np.ndarray]:
     for step, status in statuses.items():
         if step >= rows:
             continue
-        names = [*(f"{c}.error" for c in status.channels), *(f"{c}.output" for c in status.channels),
-                 *getattr(status, "diagnostic_names", ())]
+        names = list(status_names(status.channels, getattr(status, "diagnostic_names", ())))
         values = [*status.error, *status.output, *getattr(status, "diagnostic_values", ())]
         for field, quantity in EARLIER_STATUS_FIELDS.items():  # an earlier bag's layout
             if hasattr(status, field):

@@ -40,10 +40,11 @@ STATE_FIELDS = ("position", "velocity", "euler", "euler_rates", "body_rates", "j
 MISSING_KINDS = ("states", "setpoints", "commands")
 
 
-def status_names(status) -> tuple:
-    """The status column names of one ControllerStatusData, in the order ``status_values`` gives them."""
-    return (*(f"{channel}.error" for channel in status.channels),
-            *(f"{channel}.output" for channel in status.channels), *status.diagnostics)
+def status_names(channels, diagnostic_names) -> tuple:
+    """The status column names of a law's channels and named diagnostics, in the order ``status_values`` (and a
+    ControllerStatus message's error, output, diagnostic_values) give their values."""
+    return (*(f"{channel}.error" for channel in channels), *(f"{channel}.output" for channel in channels),
+            *diagnostic_names)
 
 
 def status_values(status) -> list:
@@ -132,7 +133,7 @@ class TimeSeries:
             self._status_table[self._length, self._status_index] = values
 
     def _new_status_layout(self, status) -> None:
-        names = status_names(status)
+        names = status_names(status.channels, status.diagnostics)
         columns = {**self.status, **{n: None for n in names if n not in self._status_names}}
         table = np.full((len(self._rows), len(columns)), np.nan)
         for i, old in enumerate(columns.values()):

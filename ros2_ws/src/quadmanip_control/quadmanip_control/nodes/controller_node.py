@@ -23,7 +23,7 @@ import math
 import random
 import time
 import traceback
-from typing import Callable, Dict, Optional
+from typing import Dict, Optional
 
 from quadmanip_msgs.msg import ActuatorCommand, ControllerStatus, Setpoint, State
 from rcl_interfaces.msg import ParameterDescriptor
@@ -35,7 +35,7 @@ from quadmanip_common.node_runtime import PublishCounts, run_node
 from quadmanip_common.protocol import DEFAULT_PERIOD_S, time_ns_from_stamp
 from quadmanip_common.qos import STREAM_QOS
 from quadmanip_common.wire import COMMAND, CONTROLLER_STATUS, SETPOINT, STATE, CdrError
-from quadmanip_control.interfaces import Controller, ControlOutput, Measurement, Reference, output_problem
+from quadmanip_control.interfaces import ControlOutput, Measurement, Reference, output_problem
 from quadmanip_control.laws.registry import ControllerSpecError, make_controller, warm_up
 from quadmanip_control.models.vehicle import load_nominal_vehicle
 
@@ -43,8 +43,6 @@ WARN_THROTTLE_S = 1.0
 _MEASURED_FIELDS = ("position", "velocity", "euler", "euler_rates", "body_rates", "joint_position", "joint_velocity")
 _SETPOINT_FIELDS = ("position", "velocity", "acceleration", "jerk", "snap")
 
-# A factory builds the law from (config path or None, NominalVehicle, period_s).
-ControllerFactory = Callable[[Optional[str], object, float], Controller]
 GENERIC_NODE_NAME = "controller"
 
 
@@ -108,7 +106,7 @@ def status_value(header, step: int, controller: str, output: ControlOutput):
 class ControllerNode(Node):
     """Runs one law; ``law_name`` None (the generic executable) takes the law from the ``law`` parameter."""
 
-    def __init__(self, law_name: Optional[str], factory: Optional[ControllerFactory] = None):
+    def __init__(self, law_name: Optional[str]):
         super().__init__(f"{law_name}_controller" if law_name else GENERIC_NODE_NAME)
         try:
             if law_name is None:
@@ -121,11 +119,10 @@ class ControllerNode(Node):
             config, vehicle_config, period_s, fault_seed = self.declare_parameters_checked(law_name)
         except (InvalidParameterTypeException, InvalidParameterValueException) as error:
             raise ValueError(f"parameter of the wrong type or value: {error}") from None
-        factory = factory or (lambda config_path, vehicle, period: make_controller(law_name, config_path, vehicle,
-                                                                                   period))
         self.published = PublishCounts()
         try:
-            self.controller = factory(config or None, load_nominal_vehicle(vehicle_config or None), period_s)
+            self.controller = make_controller(law_name, config or None, load_nominal_vehicle(vehicle_config or None),
+                                              period_s)
         except ControllerSpecError as error:
             raise ValueError(f"parameter law: {error}") from None
         warm_up(self.controller)
@@ -290,9 +287,9 @@ class ControllerNode(Node):
                 del buffer[old]
 
 
-def run(law_name: Optional[str], factory: Optional[ControllerFactory] = None) -> None:
-    """main() of a controller executable."""
-    run_node(f"{law_name}_controller" if law_name else GENERIC_NODE_NAME, lambda: ControllerNode(law_name, factory),
+def run(law_name: Optional[str]) -> None:
+    """main() of a controller executable: the built-in law ``law_name``, or None for the ``law`` parameter's."""
+    run_node(f"{law_name}_controller" if law_name else GENERIC_NODE_NAME, lambda: ControllerNode(law_name),
              at_exit=lambda node: node.published.write(node.stats_file))
 
 
